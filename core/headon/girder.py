@@ -194,3 +194,171 @@ def envelope(amps: GirderAmplitudes, omega_j: np.ndarray, t_s: np.ndarray) -> Gi
         peak_moment_nm=float(m_abs.max()),
         x_over_l_of_peak_moment=float(amps.x_over_l[k]),
     )
+
+
+# --- vectorised peak bending moment over many cases (rule synthesis, THEORY section 10) -------------
+
+#: Coarse search grid of :func:`peak_moment_batch`: time points per shortest period (then Newton),
+#: and every ``MOMENT_STATION_STRIDE``-th station (then all stations at the candidate times).
+MOMENT_POINTS_PER_PERIOD = 16
+MOMENT_STATION_STRIDE = 4
+
+
+def girder_moment_amplitudes_batch(sol, x_over_l, mass_shape, breadth_shape, length_m, mass_kg,
+                                   added_mass_heave, waterplane_area_m2) -> np.ndarray:
+    """Moment amplitudes M_j(x') [N m] of every case of a ModalSolution: shape (n, J, G) (eqs 43-49).
+
+    The same load and quadrature as :func:`girder_amplitudes`, batched over cases: sectional mass
+    m(x') = M (1 + dz) / L * mass_shape [kg/m], breadth b(x') = Awp / L * breadth_shape [m]
+    (``*_shape`` of shape (G,) or (n, G), mean 1 for the uniform and consistent families),
+    M(t, xi) = int_xi^{x_c} (eta - xi) [m (z'' + eta th'' + sum w_n eta_n'') + rho_w g b (z + eta th)] d eta
+    - (x_c - xi) G_mu1 F_n, and M(t, x') = sum_j amp_j(x') sin(omega_j t).
+    """
+    from core.headon.system import mode_shape
+
+    s = sol.system
+    x = np.asarray(x_over_l, dtype=float)
+    length = np.broadcast_to(np.asarray(length_m, dtype=float), (s.n_cases,))
+    m0 = np.asarray(mass_kg, dtype=float) * (1.0 + np.asarray(added_mass_heave, dtype=float)) / length
+    b0 = np.asarray(waterplane_area_m2, dtype=float) / length
+    m_kg_m = np.broadcast_to(m0, (s.n_cases,))[:, None] * np.asarray(mass_shape, dtype=float)  # (n, G)
+    b_m = np.broadcast_to(b0, (s.n_cases,))[:, None] * np.asarray(breadth_shape, dtype=float)
+    eta = (x[None, :] - 0.5) * length[:, None]  # (n, G) from the CG
+    sigma = sol.sigma_j  # (n, J)
+    z = sol.coordinate_amplitudes("heave")
+    th = sol.coordinate_amplitudes("pitch")
+    rigid = z[:, :, None] + eta[:, None, :] * th[:, :, None]  # (n, J, G)
+    accel = sigma[:, :, None] * rigid
+    # sqrt(M (1 + dz)) from the quadrature, as girder_amplitudes does: int m d eta = L int m dx
+    m_norm = np.sqrt(np.trapezoid(m_kg_m, x, axis=-1) * length)  # (n,)
+    for label in s.labels:
+        if label.startswith("mode"):
+            n = int(label[4:])
+            if s.mode_shapes is None:
+                w_n = mode_shape(x, n)[None, :] / m_norm[:, None]
+            elif s.mode_grid is not None and s.mode_grid.shape == x.shape and np.allclose(s.mode_grid, x):
+                w_n = s.mode_shapes[:, n - 1, :] / m_norm[:, None]
+            else:
+                w_n = np.stack([np.interp(x, s.mode_grid, s.mode_shapes[i, n - 1]) for i in range(s.n_cases)]) / m_norm[:, None]
+            accel = accel + sigma[:, :, None] * sol.coordinate_amplitudes(label)[:, :, None] * w_n[:, None, :]
+    load = m_kg_m[:, None, :] * accel + RHO_W * G * b_m[:, None, :] * rigid  # [N/m]
+    bow_load = s.g_mu1[:, None] * sol.b_j  # G_mu1 F_n amplitudes (n, J)
+    # int d eta = L int dx on the uniform grid x'/L
+    c0 = cumulative_simpson(load, x=x, axis=-1, initial=0.0) * length[:, None, None]
+    c1 = cumulative_simpson(load * eta[:, None, :], x=x, axis=-1, initial=0.0) * length[:, None, None]
+    i0 = c0[..., -1:] - c0
+    i1 = c1[..., -1:] - c1
+    x_c = (length / 2.0)[:, None, None]
+    return i1 - eta[:, None, :] * i0 - (x_c - eta[:, None, :]) * bow_load[:, :, None]
+
+
+def _sine_at(amp, w, t):
+    """sum_j amp[n, j, g] sin(w[n, j] t[n, c]) -> (n, c, g)."""
+    return np.einsum("njg,ncj->ncg", amp, np.sin(w[:, None, :] * t[:, :, None]))
+
+
+def _refine_extremum(amp_s, w, t0, lo, hi, iters: int = 25):
+    """Newton on dM/dt = 0 at one station per (case, candidate); amp_s (n, c, J), t0/lo/hi (n, c)."""
+    t = t0.copy()
+    w3 = w[:, None, :]
+    aw, aw2 = amp_s * w3, amp_s * w3**2
+    for _ in range(iters):
+        arg = w3 * t[:, :, None]
+        d1 = np.sum(aw * np.cos(arg), axis=-1)
+        d2 = -np.sum(aw2 * np.sin(arg), axis=-1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            step = np.where(d2 != 0.0, d1 / d2, 0.0)
+        t_new = np.clip(t - step, lo, hi)
+        if np.all(np.abs(t_new - t) <= 1e-13 * (1.0 + np.abs(t))):
+            return t_new
+        t = t_new
+    return t
+
+
+def peak_moment_batch(sol, contact_end_s, x_over_l, mass_shape, breadth_shape, length_m, mass_kg,
+                      added_mass_heave, waterplane_area_m2, *, points_per_period: int = MOMENT_POINTS_PER_PERIOD,
+                      candidates: int = 3, chunk: int = 512) -> tuple[np.ndarray, np.ndarray]:
+    """Peak |M(t, x')| over the contact (0, t_end) and the stations, per case: (peak [N m], x'/L of it).
+
+    The vectorised counterpart of :func:`envelope`'s ``peak_moment_nm`` (which samples 64 points per
+    shortest period): amplitudes by :func:`girder_moment_amplitudes_batch`; a coarse grid of
+    ``points_per_period`` per shortest period on every ``MOMENT_STATION_STRIDE``-th station picks the
+    ``candidates`` largest local maxima in time of max_x |M|; each is refined by Newton on
+    dM/dt = 0 at its station, then the best of all stations at that time is taken and refined once
+    more; t = t_end is a candidate too. Cases are chunked in order of their grid length.
+    Arguments broadcast over the n cases of ``sol``; shapes as in girder_moment_amplitudes_batch.
+    """
+    s = sol.system
+    n = s.n_cases
+    x = np.asarray(x_over_l, dtype=float)
+    g_all = x.size
+
+    t_end = np.broadcast_to(np.asarray(contact_end_s, dtype=float), (n,))
+    mshape = np.asarray(mass_shape, dtype=float)
+    bshape = np.asarray(breadth_shape, dtype=float)
+    length = np.broadcast_to(np.asarray(length_m, dtype=float), (n,))
+    mass = np.broadcast_to(np.asarray(mass_kg, dtype=float), (n,))
+    dz = np.broadcast_to(np.asarray(added_mass_heave, dtype=float), (n,))
+    awp = np.broadcast_to(np.asarray(waterplane_area_m2, dtype=float), (n,))
+    w_all = sol.omega_j
+    grid_len = t_end * w_all.max(axis=1)
+    order = np.argsort(grid_len, kind="stable")
+    out_m = np.empty(n)
+    out_x = np.empty(n)
+    coarse = np.unique(np.r_[np.arange(0, g_all, MOMENT_STATION_STRIDE), g_all - 1])
+    for start in range(0, n, chunk):
+        sl = order[start:start + chunk]
+        sub = _subset_modal(sol, sl)
+        amp = girder_moment_amplitudes_batch(
+            sub, x, mshape[sl] if mshape.ndim == 2 else mshape, bshape[sl] if bshape.ndim == 2 else bshape,
+            length[sl], mass[sl], dz[sl], awp[sl])
+        w = w_all[sl]
+        te = t_end[sl]
+        m = len(sl)
+        dt = (2.0 * np.pi / w.max(axis=1)) / points_per_period
+        n_pts = int(np.clip(np.ceil(np.max(te / dt)), 4, 200000)) + 1
+        t_grid = dt[:, None] * np.arange(n_pts)[None, :]  # (m, T)
+        inside = t_grid < te[:, None]
+        basis = np.sin(w[:, None, :] * t_grid[:, :, None])  # (m, T, J)
+        mc = np.abs(np.matmul(basis, amp[:, :, coarse]))  # (m, T, Sc)
+        gmax = np.where(inside, mc.max(axis=-1), -np.inf)
+        sarg = coarse[mc.argmax(axis=-1)]  # (m, T) station index of the coarse maximum
+        local = np.zeros_like(inside)
+        local[:, 1:-1] = (gmax[:, 1:-1] >= gmax[:, :-2]) & (gmax[:, 1:-1] >= gmax[:, 2:])
+        masked = np.where(local & inside, gmax, -np.inf)
+        rows = np.arange(m)
+        cand = np.zeros((m, candidates), dtype=int)
+        for c in range(candidates):
+            k = np.argmax(masked, axis=1)
+            cand[:, c] = k
+            masked[rows, k] = -np.inf
+        tc = dt[:, None] * cand
+        st = sarg[rows[:, None], cand]  # (m, c)
+        lo = np.maximum(tc - dt[:, None], 0.0)
+        hi = np.minimum(tc + dt[:, None], te[:, None])
+        for _ in range(2):
+            amp_s = np.take_along_axis(amp, st[:, None, :], axis=2).transpose(0, 2, 1)  # (m, c, J)
+            tc = _refine_extremum(amp_s, w, tc, lo, hi)
+            full = np.abs(_sine_at(amp, w, tc))  # (m, c, G)
+            st = full.argmax(axis=-1)
+        # candidates plus the end of contact
+        t_all = np.concatenate([tc, te[:, None]], axis=1)
+        full = np.abs(_sine_at(amp, w, t_all))  # (m, c + 1, G)
+        flat = full.reshape(m, -1).argmax(axis=1)
+        out_m[sl] = full.reshape(m, -1)[rows, flat]
+        out_x[sl] = x[flat % g_all]
+    return out_m, out_x
+
+
+def _subset_modal(sol, idx):
+    """The cases ``idx`` of a ModalSolution (and its OscillatorSystem), for chunked post-processing."""
+    from dataclasses import fields, replace
+
+    s = sol.system
+    sys_kw = {}
+    for f in fields(s):
+        v = getattr(s, f.name)
+        if isinstance(v, np.ndarray) and v.ndim >= 1 and v.shape[0] == s.n_cases and f.name != "mode_grid":
+            sys_kw[f.name] = v[idx]
+    sub_sys = replace(s, **sys_kw)
+    return replace(sol, system=sub_sys, sigma_j=sol.sigma_j[idx], omega_j=sol.omega_j[idx], a_j=sol.a_j[idx], b_j=sol.b_j[idx])
