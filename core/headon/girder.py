@@ -200,8 +200,8 @@ def envelope(amps: GirderAmplitudes, omega_j: np.ndarray, t_s: np.ndarray) -> Gi
 
 #: Coarse search grid of :func:`peak_moment_batch`: time points per shortest period (then Newton),
 #: and every ``MOMENT_STATION_STRIDE``-th station (then all stations at the candidate times).
-MOMENT_POINTS_PER_PERIOD = 16
-MOMENT_STATION_STRIDE = 4
+MOMENT_POINTS_PER_PERIOD = 8
+MOMENT_STATION_STRIDE = 8
 
 
 def girder_moment_amplitudes_batch(sol, x_over_l, mass_shape, breadth_shape, length_m, mass_kg,
@@ -219,6 +219,12 @@ def girder_moment_amplitudes_batch(sol, x_over_l, mass_shape, breadth_shape, len
     s = sol.system
     x = np.asarray(x_over_l, dtype=float)
     length = np.broadcast_to(np.asarray(length_m, dtype=float), (s.n_cases,))
+    if np.ndim(mass_shape) == 1 and np.ndim(breadth_shape) == 1:
+        fast = _moment_amplitudes_shared_shapes(sol, x, np.asarray(mass_shape, dtype=float),
+                                                np.asarray(breadth_shape, dtype=float), length, mass_kg,
+                                                added_mass_heave, waterplane_area_m2)
+        if fast is not None:
+            return fast
     m0 = np.asarray(mass_kg, dtype=float) * (1.0 + np.asarray(added_mass_heave, dtype=float)) / length
     b0 = np.asarray(waterplane_area_m2, dtype=float) / length
     m_kg_m = np.broadcast_to(m0, (s.n_cases,))[:, None] * np.asarray(mass_shape, dtype=float)  # (n, G)
@@ -243,13 +249,67 @@ def girder_moment_amplitudes_batch(sol, x_over_l, mass_shape, breadth_shape, len
             accel = accel + sigma[:, :, None] * sol.coordinate_amplitudes(label)[:, :, None] * w_n[:, None, :]
     load = m_kg_m[:, None, :] * accel + RHO_W * G * b_m[:, None, :] * rigid  # [N/m]
     bow_load = s.g_mu1[:, None] * sol.b_j  # G_mu1 F_n amplitudes (n, J)
-    # int d eta = L int dx on the uniform grid x'/L
-    c0 = cumulative_simpson(load, x=x, axis=-1, initial=0.0) * length[:, None, None]
-    c1 = cumulative_simpson(load * eta[:, None, :], x=x, axis=-1, initial=0.0) * length[:, None, None]
+    # int d eta = L int dx on the uniform grid x'/L (equal-interval Simpson)
+    dx = float(x[1] - x[0])
+    c0 = cumulative_simpson(load, dx=dx, axis=-1, initial=0.0) * length[:, None, None]
+    c1 = cumulative_simpson(load * eta[:, None, :], dx=dx, axis=-1, initial=0.0) * length[:, None, None]
     i0 = c0[..., -1:] - c0
     i1 = c1[..., -1:] - c1
     x_c = (length / 2.0)[:, None, None]
     return i1 - eta[:, None, :] * i0 - (x_c - eta[:, None, :]) * bow_load[:, :, None]
+
+
+def _moment_kernels(x, phis):
+    """K[phi](x_s) = int_{x_s}^1 (x - x_s) phi(x) dx for each row of phis (B, G), by the same
+    cumulative Simpson rule as girder_amplitudes (equal intervals)."""
+    dx = float(x[1] - x[0])
+    c0 = cumulative_simpson(phis, dx=dx, axis=-1, initial=0.0)
+    c1 = cumulative_simpson(phis * x[None, :], dx=dx, axis=-1, initial=0.0)
+    return (c1[:, -1:] - c1) - x[None, :] * (c0[:, -1:] - c0)
+
+
+def _moment_amplitudes_shared_shapes(sol, x, ms, bs, length, mass_kg, added_mass_heave, waterplane_area_m2):
+    """Fast path of girder_moment_amplitudes_batch when all cases share the mass, breadth and mode
+    shapes (in x'/L): the load is a per-case combination of B fixed shapes phi_b, so
+
+        M_j(x_s) = L^2 sum_b coef_jb K[phi_b](x_s) - L (1 - x_s) G_mu1 b_j,
+
+    phi = m/m0, (x - 1/2) m/m0, m/m0 W_n, b/b0, (x - 1/2) b/b0 with coefficients m0 sigma_j z_j,
+    m0 sigma_j L th_j, m0 sigma_j q_nj / sqrt(M (1 + dz)), rho_w g b0 z_j, rho_w g b0 L th_j.
+    Returns None when the mode shapes differ between cases (then the general path runs)."""
+    from core.headon.system import mode_shape
+
+    s = sol.system
+    n = s.n_cases
+    modes = [lab for lab in s.labels if lab.startswith("mode")]
+    if modes and s.mode_shapes is not None:
+        if not (s.mode_grid is not None and s.mode_grid.shape == x.shape and np.allclose(s.mode_grid, x)):
+            return None
+        if s.mode_shapes.shape[0] > 1 and not np.all(s.mode_shapes == s.mode_shapes[:1]):
+            return None
+    m0 = np.broadcast_to(np.asarray(mass_kg, dtype=float) * (1.0 + np.asarray(added_mass_heave, dtype=float)), (n,)) / length
+    b0 = np.broadcast_to(np.asarray(waterplane_area_m2, dtype=float), (n,)) / length
+    xc = x - 0.5
+    phis = [ms, xc * ms]
+    for lab in modes:
+        k = int(lab[4:])
+        w_shape = mode_shape(x, k) if s.mode_shapes is None else s.mode_shapes[0, k - 1]
+        phis.append(ms * w_shape)
+    phis += [bs, xc * bs]
+    kern = _moment_kernels(x, np.stack(phis))  # (B, G)
+    sigma = sol.sigma_j
+    z = sol.coordinate_amplitudes("heave")
+    th = sol.coordinate_amplitudes("pitch")
+    m_norm = np.sqrt(m0 * length * np.trapezoid(ms, x))  # sqrt(M (1 + dz)) as the quadrature gives it
+    lm = length[:, None]
+    coef = [m0[:, None] * sigma * z, m0[:, None] * sigma * lm * th]
+    for lab in modes:
+        coef.append(m0[:, None] * sigma * sol.coordinate_amplitudes(lab) / m_norm[:, None])
+    coef += [RHO_W * G * b0[:, None] * z, RHO_W * G * b0[:, None] * lm * th]
+    coef = np.stack(coef, axis=-1) * (length**2)[:, None, None]  # (n, J, B)
+    amp = coef @ kern  # (n, J, G)
+    amp -= (length[:, None, None] * (1.0 - x)[None, None, :]) * (s.g_mu1[:, None] * sol.b_j)[:, :, None]
+    return amp
 
 
 def _sine_at(amp, w, t):
@@ -277,7 +337,7 @@ def _refine_extremum(amp_s, w, t0, lo, hi, iters: int = 25):
 
 def peak_moment_batch(sol, contact_end_s, x_over_l, mass_shape, breadth_shape, length_m, mass_kg,
                       added_mass_heave, waterplane_area_m2, *, points_per_period: int = MOMENT_POINTS_PER_PERIOD,
-                      candidates: int = 3, chunk: int = 512) -> tuple[np.ndarray, np.ndarray]:
+                      candidates: int = 4, chunk: int = 512) -> tuple[np.ndarray, np.ndarray]:
     """Peak |M(t, x')| over the contact (0, t_end) and the stations, per case: (peak [N m], x'/L of it).
 
     The vectorised counterpart of :func:`envelope`'s ``peak_moment_nm`` (which samples 64 points per
@@ -321,8 +381,9 @@ def peak_moment_batch(sol, contact_end_s, x_over_l, mass_shape, breadth_shape, l
         inside = t_grid < te[:, None]
         basis = np.sin(w[:, None, :] * t_grid[:, :, None])  # (m, T, J)
         mc = np.abs(np.matmul(basis, amp[:, :, coarse]))  # (m, T, Sc)
-        gmax = np.where(inside, mc.max(axis=-1), -np.inf)
-        sarg = coarse[mc.argmax(axis=-1)]  # (m, T) station index of the coarse maximum
+        arg_c = mc.argmax(axis=-1)
+        gmax = np.where(inside, np.take_along_axis(mc, arg_c[..., None], axis=-1)[..., 0], -np.inf)
+        sarg = coarse[arg_c]  # (m, T) station index of the coarse maximum
         local = np.zeros_like(inside)
         local[:, 1:-1] = (gmax[:, 1:-1] >= gmax[:, :-2]) & (gmax[:, 1:-1] >= gmax[:, 2:])
         masked = np.where(local & inside, gmax, -np.inf)

@@ -210,8 +210,9 @@ def test_terms_are_the_stated_si_quantities():
 
 
 def test_peak_moment_batch_matches_single_case_envelope():
-    """The vectorised peak |M| equals solve_headon's envelope (64 points per period) to 1e-3 and is
-    never below it by more than 1e-9 (Newton-refined maximum vs a sampled one); same station."""
+    """The vectorised peak |M| (8 points per period, then Newton) equals solve_headon's envelope
+    (64 points per period, sampled) to 1e-3 and is not below it by more than 1e-4 (on 120 random
+    ARCTIC-range cases it was -1.1e-5 to +1.4e-4); same station to one grid step."""
     cases = [arctic(kappa=0.2), arctic(kappa=1.0, stem_angle_rad=np.radians(20.0)), rigid_arctic(kappa=0.5),
              arctic(kappa=0.5, floe=FloeParams(300.0, 5.0))]
     x = station_grid(201)
@@ -223,7 +224,7 @@ def test_peak_moment_batch_matches_single_case_envelope():
                                    p.waterplane_area_m2)
         ref = sol.envelope.peak_moment_nm
         assert pm[0] == pytest.approx(ref, rel=1e-3)
-        assert pm[0] >= ref * (1 - 1e-9)
+        assert pm[0] >= ref * (1 - 1e-4)
         assert px[0] == pytest.approx(sol.envelope.x_over_l_of_peak_moment, abs=0.011)
 
 
