@@ -15,7 +15,11 @@ skinny QR, so the fit is numpy.linalg.lstsq on the (K+2)-row factor, numerically
 on all rows) and keeps per sample only ln F_exact - ln F_ref (float32), ln F_61 - ln F_exact
 (float32) and an accepted flag (bool): 9 bytes per sample, 90 MB for 10^7 samples. Pass 2 draws
 the same samples again (cheap: no solver), recomputes the terms and the residuals into the first
-array in place, and takes the percentiles there (np.percentile with overwrite_input, no copy).
+array in place, and takes the percentiles there (np.percentile with overwrite_input, no copy;
+exact order statistics, no streaming approximation). One block's working set is about 50-60 MB
+(tracemalloc, ARCTIC with one mode, 2^16 cases), freed before the percentiles; with refused
+samples the fitted residuals are compacted (4 bytes per fitted sample). Peak of numpy arrays for
+10^7 samples: about 90 MB kept + 60 MB one block = 150 MB, independent of n beyond the 9 B/sample.
 float32 of a centred log carries about 1e-7 absolute, i.e. 1e-5 % on an error percentage.
 
 Sampling: the unit cube is drawn block by block: ``sobol`` (scrambled, scipy.stats.qmc; one
@@ -131,7 +135,7 @@ class SynthesisResult:
     error_percent_conservative: ErrorPercentiles
     eq61: Eq61Comparison | None
     sampling: str
-    seed: int | None
+    seed: int  # the seed used (drawn fresh and reported when None was given)
     ranges: dict[str, Range]
     mass_distribution: str
     solve_seconds: float  # exact model in pass 1
@@ -514,6 +518,8 @@ def synthesize_rule(
     if not 0.0 < conservative_quantile < 1.0:
         raise PhysicalInputError("conservative_quantile", "conservative_quantile must lie in (0, 1)")
     _check_structure(base, mass_distribution, table)
+    if seed is None:  # both passes must draw the same samples: fix a fresh seed and report it
+        seed = int(np.random.SeedSequence().entropy % 2**63)
     k = len(terms)
     y_store = np.empty(samples, dtype=np.float32)  # ln F - y_ref, then the residual in place
     d61_store = np.empty(samples, dtype=np.float32)  # ln F_61 - ln F_exact
@@ -590,11 +596,12 @@ def synthesize_rule(
         pos += m
         if progress is not None:
             progress(0.95 + 0.05 * (b + 1) / n_blocks)
-    r = y_store[ok_store]  # compact copy of the fitted residuals (4 bytes per fitted sample)
+    # the fitted residuals: y_store itself when nothing was refused, else a compact copy (4 B per fitted sample)
+    r = y_store if n_fit == samples else y_store[ok_store]
     del y_store
     sst = s2 - s1 * s1 / n_fit
     r2 = 1.0 - sse / sst if sst > 0 else float("nan")
-    q_r = float(np.quantile(r, conservative_quantile))
+    q_r = float(np.quantile(r, conservative_quantile, overwrite_input=True))  # partitions r in place, no copy
     err = _percentiles_of_error(r)
     err_q = ErrorPercentiles(**{f.name: 100.0 * ((1.0 + getattr(err, f.name) / 100.0) * np.exp(q_r) - 1.0)
                                  for f in fields(ErrorPercentiles)})
@@ -602,9 +609,9 @@ def synthesize_rule(
     coefficient = float(np.exp(ln_c))
     eq61 = None
     if target == "fmax_normal_n":
-        d61 = d61_store[ok_store]
+        d61 = d61_store if n_fit == samples else d61_store[ok_store]
         del d61_store
-        eq61 = Eq61Comparison(_percentiles_of_error(-d61), in61 / n_fit)
+        eq61 = Eq61Comparison(_percentiles_of_error(np.negative(d61, out=d61)), in61 / n_fit)
     warn = []
     if rank < k + 1:
         warn.append(f"the terms are collinear over these ranges (rank {rank} of {k + 1}): the exponents are the "

@@ -267,3 +267,14 @@ def test_bad_inputs_are_refused_with_their_field():
     with pytest.raises(PhysicalInputError) as exc:
         synthesize_rule(rigid_arctic(), EQ61_RANGES, samples=3)
     assert exc.value.field == "samples"
+
+
+def test_no_seed_draws_one_and_reports_it_so_the_run_can_be_repeated():
+    """seed=None: a fresh seed is drawn, used for both passes and reported; rerunning with it gives
+    the same rule (1e-12)."""
+    kw = dict(terms=EQ61_TERMS, samples=512, block=256)
+    a = synthesize_rule(rigid_arctic(), EQ61_RANGES, seed=None, **kw)
+    b = synthesize_rule(rigid_arctic(), EQ61_RANGES, seed=a.seed, **kw)
+    assert isinstance(a.seed, int)
+    assert a.coefficient == pytest.approx(b.coefficient, rel=1e-12)
+    assert a.error_percent == b.error_percent

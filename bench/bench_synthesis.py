@@ -1,0 +1,87 @@
+"""Benchmark: design-rule synthesis end to end (sample, solve, fit) vs the exact solver alone.
+
+Run: .venv/bin/python bench/bench_synthesis.py [n_samples] [n_moment]
+Target (issue 15): 10^6 samples end to end <= 10 s on this machine (2 cores). Printed beside it, in
+the same run: the solver's cases/s alone (fmax_batch on the same kind of samples) and the ratio,
+the moment target's cost per 10^5 samples, and the peak resident memory of the process.
+Case: M.V. ARCTIC (one bending mode, consistent distribution) over beta 20-40 deg, kappa 0.1-1,
+2-10 kn, geosims 0.5-2 (log), eq 61's four terms, Sobol, seed 1.
+"""
+
+from __future__ import annotations
+
+import resource
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from core.constants import G, KNOT, RHO_W  # noqa: E402
+from core.headon.analytical import fmax_batch  # noqa: E402
+from core.headon.system import HeadOnParams  # noqa: E402
+from core.studies.synthesis import Range, case_batch, draw_samples, synthesize_rule  # noqa: E402
+
+ARCTIC = HeadOnParams(
+    length_m=196.6, mass_kg=38030e3, waterplane_area_m2=3900.0, stem_angle_rad=np.radians(30.0),
+    waterline_angle_rad=np.radians(30.0), keq_n_m=8.0e6, speed_m_s=4 * KNOT, friction=0.1,
+    added_mass_surge=0.05, added_mass_heave=0.85, pitch_gyradius=0.83, waterplane_gyradius=0.95,
+    hull_stiffness_lambda=25.0, bending_modes=1,
+)
+RANGES = {
+    "stem_angle_rad": Range(np.radians(20.0), np.radians(40.0)),
+    "kappa": Range(0.1, 1.0),
+    "speed_m_s": Range(2 * KNOT, 10 * KNOT),
+    "geosim_scale": Range(0.5, 2.0, log=True),
+}
+TERMS = ("kappa", "sin_stem_angle", "displacement_buoyancy", "speed_m_s")
+
+
+def peak_rss_mb() -> float:
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def bench_solver(n=2**16):
+    p = case_batch(ARCTIC, draw_samples(RANGES, n, seed=2))
+    fmax_batch(case_batch(ARCTIC, draw_samples(RANGES, 256, seed=3)), mass_distribution="consistent")  # warm up
+    t0 = time.perf_counter()
+    fmax_batch(p, mass_distribution="consistent")
+    rate = n / (time.perf_counter() - t0)
+    print(f"solver alone (fmax_batch, same ranges): {n} cases at {rate:,.0f} cases/s")
+    return rate
+
+
+def bench_end_to_end(n, target="fmax_normal_n"):
+    t0 = time.perf_counter()
+    res = synthesize_rule(ARCTIC, RANGES, target=target, terms=TERMS, samples=n, seed=1, sampling="sobol")
+    wall = time.perf_counter() - t0
+    print(f"synthesis {target}: {n:,} samples in {wall:.2f} s = {n / wall:,.0f} samples/s "
+          f"(exact model {res.solve_seconds:.2f} s, sampling + fit + pass 2 {wall - res.solve_seconds:.2f} s)")
+    print(f"  {res.formula}   r2 {res.r2:.5f}, refused {res.refused}")
+    e = res.error_percent
+    print(f"  rule error %: min {e.min:+.2f} p5 {e.p5:+.2f} p50 {e.p50:+.2f} p95 {e.p95:+.2f} max {e.max:+.2f}; "
+          f"C_0.95 = {res.coefficient_conservative:.6g}")
+    if res.eq61 is not None:
+        e = res.eq61.error_percent
+        print(f"  eq 61 error %: min {e.min:+.2f} p5 {e.p5:+.2f} p50 {e.p50:+.2f} p95 {e.p95:+.2f} max {e.max:+.2f}")
+    return wall, res
+
+
+def main():
+    n = int(float(sys.argv[1])) if len(sys.argv) > 1 else 10**6
+    n_moment = int(float(sys.argv[2])) if len(sys.argv) > 2 else 10**5
+    rate = bench_solver()
+    wall, _ = bench_end_to_end(n)
+    print(f"end to end {n / wall:,.0f} samples/s vs solver alone {rate:,.0f} cases/s: ratio {n / wall / rate:.2f} "
+          f"(target: 10^6 in <= 10 s, i.e. >= 100,000 samples/s; {'met' if wall * 1e6 / n <= 10 else 'NOT met'}: "
+          f"{wall * 1e6 / n:.1f} s per 10^6)")
+    if n_moment:
+        wall_m, _ = bench_end_to_end(n_moment, target="moment_peak_nm")
+        print(f"moment target: {wall_m * 1e5 / n_moment:.1f} s per 10^5 samples end to end")
+    print(f"peak resident memory of this process: {peak_rss_mb():.0f} MB")
+
+
+if __name__ == "__main__":
+    main()
