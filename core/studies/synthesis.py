@@ -68,7 +68,7 @@ MOMENT_CHUNK = 512
 MOMENT_STATIONS = 201
 #: A term is refused as constant when ptp(ln t) <= TERM_SPREAD_MIN * (1 + max |ln t|).
 TERM_SPREAD_MIN = 1e-9
-#: Up to this many samples the synthesis answers synchronously at the API (API.md); more is a job.
+#: Largest sample count accepted (API.md: up to 10^5 synchronously, up to 10^7 as a job).
 MAX_SAMPLES = 10**7
 
 TARGETS = ("fmax_normal_n", "fmax_vertical_n", "moment_peak_nm")
