@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 from pathlib import Path
+from typing import Literal
 
 from pydantic import Field
 from pydantic_settings import BaseSettings, SettingsConfigDict
@@ -17,6 +18,12 @@ class Settings(BaseSettings):
     data_dir: Path = Field(default=Path("var"), description="where the job database lives")
     db_path: Path | None = Field(default=None, description="SQLite job store; default data_dir/jobs.sqlite")
     dask_scheduler: str | None = Field(default=None, description="tcp://host:port: run jobs on a Dask cluster")
+    dask_fallback: Literal["queue", "local"] = Field(
+        default="queue", description="while the Dask scheduler is unreachable: keep jobs queued, or run them on the local pool")
+    dask_namespace: str = Field(default="fmax", pattern=r"^[A-Za-z0-9_.-]{1,40}$",
+                                description="prefix of this service's task keys, events and datasets on the cluster")
+    job_chunk_cases: int = Field(default=100, ge=1, le=1000,
+                                 description="cases per chunk of a shoulder batch or sweep (chunks run in parallel)")
     workers: int = Field(default=2, ge=1, le=64, description="process-pool size for background jobs")
     max_body_bytes: int = Field(default=1_048_576, ge=1024)
     max_history_points: int = Field(default=5001, ge=11)

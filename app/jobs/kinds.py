@@ -118,6 +118,10 @@ def run_shoulder_batch(req: ShoulderBatchRequest, progress, should_cancel) -> di
                 d.pop(key, None)
         d["estimate"] = estimate_dict(case)
         out_cases.append(d)
+    return _batch_result(req, out_cases)
+
+
+def _batch_result(req: ShoulderBatchRequest, out_cases: list[dict]) -> dict:
     return {
         "n_cases": len(out_cases),
         "fmax_mn": [c["fmax_mn"] for c in out_cases],
@@ -126,6 +130,17 @@ def run_shoulder_batch(req: ShoulderBatchRequest, progress, should_cancel) -> di
         "cases": out_cases,
         "provenance": provenance(req, "3D shoulder impacts, vectorised fixed-step RK4 batch").model_dump(mode="json"),
     }
+
+
+def split_shoulder_batch(req: ShoulderBatchRequest, n: int) -> list[tuple[ShoulderBatchRequest, float]]:
+    """Chunks of at most n cases (each case's result is independent of its batch: same numbers)."""
+    n = max(1, int(n))
+    return [(req.model_copy(update={"cases": req.cases[s:s + n]}), len(req.cases[s:s + n]) / len(req.cases))
+            for s in range(0, len(req.cases), n)]
+
+
+def merge_shoulder_batch(req: ShoulderBatchRequest, results: list[dict]) -> dict:
+    return _batch_result(req, [c for r in results for c in r["cases"]])
 
 
 def check_headon(req: HeadOnRequest) -> None:
@@ -141,6 +156,7 @@ def run_headon_job(req: HeadOnRequest, progress, should_cancel) -> dict:
 
 register_kind("shoulder", ShoulderRequest, run_shoulder, check_shoulder, "3D shoulder impact (and the 1D estimate)")
 register_kind("shoulder_batch", ShoulderBatchRequest, run_shoulder_batch, check_shoulder_batch,
-              "up to 1000 shoulder cases sharing dt_s and duration_s")
+              "up to 1000 shoulder cases sharing dt_s and duration_s", split=split_shoulder_batch,
+              merge=merge_shoulder_batch)
 register_kind("headon", HeadOnRequest, run_headon_job, check_headon, "analytical head-on ram (as POST /api/v1/headon)")
 from app.jobs import study_kinds  # noqa: E402,F401  (sweep kinds register on import)

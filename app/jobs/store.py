@@ -2,13 +2,14 @@
 
 One row per job: kind, canonical input JSON, owner, status, progress, heartbeat, timings, error and
 result (JSON text, zlib-compressed when large). Every statement is a short transaction; writes that
-read-then-write (claim, submit with the queue limit) use ``BEGIN IMMEDIATE``. The service and the
-worker processes open the same file, each thread with its own connection.
+read-then-write (claim, submit with the queue limit) use ``BEGIN IMMEDIATE``. Only the service opens
+the file (each thread with its own connection): workers never see it; they return results through
+their futures and progress through a channel that the service drains (``app.jobs.executor``).
 
-Attempts: the dispatcher bumps ``attempt`` every time it hands a job to a worker, and every worker
-write is guarded by ``WHERE id = ? AND attempt = ? AND status = 'running'``. A cancelled job, a job
-failed by the wall-time limit, or a job re-queued after a service restart therefore cannot be
-overwritten by a stale worker, and the stale worker learns from ``rowcount == 0`` that it must stop.
+Attempts: the dispatcher bumps ``attempt`` every time it hands a job to the workers, and every write
+of a run's progress or outcome is guarded by ``WHERE id = ? AND attempt = ? AND status = 'running'``.
+A cancelled job, a job failed by the wall-time limit, or a job re-queued after a service restart
+therefore cannot be overwritten by the late outcome of a stale attempt.
 """
 
 from __future__ import annotations
@@ -258,29 +259,28 @@ class JobStore:
     def service(self) -> tuple[str, int, float] | None:
         return self._conn().execute("SELECT instance, pid, heartbeat_at FROM service WHERE id = 1").fetchone()
 
-    # ---------------------------------------------------------------- worker side
+    # ---------------------------------------------------------------- a run's record (written by the service)
 
-    def begin(self, job_id: str, attempt: int, worker: str) -> Job | None:
-        """The worker takes the attempt; None if it is no longer current (cancelled, re-queued)."""
-        now = time.time()
-        cur = self._conn().execute(
-            "UPDATE jobs SET worker = ?, heartbeat_at = ?, started_at = ? WHERE id = ? AND attempt = ? AND status = 'running'",
-            (worker, now, now, job_id, attempt))
-        return self.get(job_id) if cur.rowcount == 1 else None
-
-    def beat(self, job_id: str, attempt: int, progress: float) -> bool:
-        """Progress + heartbeat; False when the attempt is no longer the running one (stop)."""
-        cur = self._conn().execute(
-            "UPDATE jobs SET progress = max(progress, ?), heartbeat_at = ? WHERE id = ? AND attempt = ? AND status = 'running'",
-            (float(progress), time.time(), job_id, attempt))
+    def note(self, job_id: str, attempt: int, note: str) -> bool:
+        cur = self._conn().execute("UPDATE jobs SET note = ? WHERE id = ? AND attempt = ? AND status = 'running'",
+                                   (note, job_id, attempt))
         return cur.rowcount == 1
 
-    def finish(self, job_id: str, attempt: int, result: Any) -> bool:
+    def beat(self, job_id: str, attempt: int, progress: float, worker: str | None = None) -> bool:
+        """Progress (never decreasing) + heartbeat; False when the attempt is no longer the running one."""
+        cur = self._conn().execute(
+            "UPDATE jobs SET progress = max(progress, ?), heartbeat_at = ?, worker = coalesce(?, worker) "
+            "WHERE id = ? AND attempt = ? AND status = 'running'",
+            (min(1.0, float(progress)), time.time(), worker, job_id, attempt))
+        return cur.rowcount == 1
+
+    def finish(self, job_id: str, attempt: int, result: Any, worker: str | None = None) -> bool:
         blob, codec = encode_result(result)
         cur = self._conn().execute(
             "UPDATE jobs SET status = 'succeeded', progress = 1, result = ?, result_codec = ?, error = NULL, "
-            "finished_at = ?, heartbeat_at = ? WHERE id = ? AND attempt = ? AND status = 'running'",
-            (blob, codec, time.time(), time.time(), job_id, attempt))
+            "finished_at = ?, heartbeat_at = ?, worker = coalesce(?, worker) "
+            "WHERE id = ? AND attempt = ? AND status = 'running'",
+            (blob, codec, time.time(), time.time(), worker, job_id, attempt))
         return cur.rowcount == 1
 
 

@@ -188,13 +188,32 @@ def run_shoulder_sweep(req: ShoulderSweepRequest, progress, should_cancel) -> di
     res = simulate_batch(cases, dt_s=sim.dt_s, duration_s=sim.duration_s, progress=progress,
                          should_cancel=should_cancel, max_points=10)
     est = [estimate_dict(c) for c in cases]
-    return ensure_finite({
-        "parameter": req.parameter, "values": list(req.values),
+    return _shoulder_sweep_result(req, {
         "fmax_mn": [r.fmax_n / MN for r in res], "time_of_max_s": [r.time_of_max_s for r in res],
         "n_contact_peaks": [r.n_contact_peaks for r in res], "max_roll_deg": [float(np.degrees(r.max_roll_rad)) for r in res],
         "estimate_fmax_mn": [e["fmax_mn"] for e in est],
+    })
+
+
+_SWEEP_LISTS = ("fmax_mn", "time_of_max_s", "n_contact_peaks", "max_roll_deg", "estimate_fmax_mn")
+
+
+def _shoulder_sweep_result(req: ShoulderSweepRequest, lists: dict) -> dict:
+    return ensure_finite({
+        "parameter": req.parameter, "values": list(req.values), **lists,
         "provenance": provenance(req, "3D shoulder impacts swept, vectorised fixed-step RK4").model_dump(mode="json"),
     })
+
+
+def split_shoulder_sweep(req: ShoulderSweepRequest, n: int) -> list[tuple[ShoulderSweepRequest, float]]:
+    """Chunks of at most n swept values (the base case, and so the hull scaling, is unchanged)."""
+    n = max(1, int(n))
+    return [(req.model_copy(update={"values": req.values[s:s + n]}), len(req.values[s:s + n]) / len(req.values))
+            for s in range(0, len(req.values), n)]
+
+
+def merge_shoulder_sweep(req: ShoulderSweepRequest, results: list[dict]) -> dict:
+    return _shoulder_sweep_result(req, {k: [v for r in results for v in r[k]] for k in _SWEEP_LISTS})
 
 
 register_kind("headon_sweep", HeadOnSweepRequest, run_headon_sweep, check_headon_sweep,
@@ -202,4 +221,5 @@ register_kind("headon_sweep", HeadOnSweepRequest, run_headon_sweep, check_headon
 register_kind("numerical_sweep", NumericalSweepRequest, run_numerical_sweep, check_numerical_sweep,
               "numerical 2D rams swept over one input (batched RK4)")
 register_kind("shoulder_sweep", ShoulderSweepRequest, run_shoulder_sweep, check_shoulder_sweep,
-              "3D shoulder impacts swept over one input (one RK4 batch)")
+              "3D shoulder impacts swept over one input (RK4 batches, chunked over the workers)",
+              split=split_shoulder_sweep, merge=merge_shoulder_sweep)

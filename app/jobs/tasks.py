@@ -1,24 +1,29 @@
-"""The worker side: ``run_job(db_path, job_id, ...)``, a top-level picklable function.
+"""The worker side: ``run_chunk(spec, channel)``, one top-level picklable function for both backends.
 
-It runs in a ProcessPoolExecutor worker (default) or in a Dask worker thread. It loads the job's
-canonical input from SQLite, re-validates it with the kind's request model, runs the kind's
-``run_fn`` and writes the result (or the error). A heartbeat thread writes progress + heartbeat
-every ``HEARTBEAT_S`` and decides whether to stop; ``should_cancel()`` only reads its flag, so the
-simulation can poll it as often as it likes. The worker stops (cooperatively, the simulation
-raising SimulationCancelled) when
+It runs in a ProcessPoolExecutor worker (default) or in a Dask worker thread, on this host or on
+another one. It never touches the job database (this module imports neither ``app.jobs.store``
+nor ``sqlite3``): the service is the only writer of its SQLite file. A chunk gets everything it
+needs in ``spec`` (kind, canonical input JSON of the chunk, wall time) and
 
-* the row is no longer its attempt in status 'running' (DELETE cancelled it, the dispatcher failed
-  it for the wall time, or a restarted service re-queued it),
-* the wall-time limit of the job is reached (the job then fails with a clear error),
-* its service died: the parent pid changed (process pool) or the service heartbeat row is stale
-  (Dask workers, which are not children of the service).
+* returns its outcome through its future: ``{"outcome": "succeeded", "result": ...}``,
+  ``{"outcome": "failed", "error": ...}`` or ``{"outcome": "stopped", ...}``;
+* reports progress through ``channel.report(msg)`` (a multiprocessing queue for the process pool,
+  Dask worker events for a cluster), which the service drains and records;
+* learns that it must stop from ``channel.stopped()`` (a shared-memory flag for the pool, a
+  ``distributed.Event`` for a cluster), which the service sets on DELETE, on the wall-time limit,
+  or when the attempt is superseded.
 
-Process-pool workers additionally run ``watch_parent`` (the pool initializer), which ends the
+A monitor thread polls the stop flag every ``POLL_S`` and reports progress every ``REPORT_S``;
+``should_cancel()`` only reads a flag, so the simulation may call it as often as it likes and
+stops at its next check (every 100 steps, or at a chunk boundary).
+
+Process-pool workers additionally run ``watch_parent`` (in the pool initializer), which ends the
 whole process with ``os._exit`` a moment after the service is gone, idle or busy: no orphans.
 """
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import socket
@@ -26,23 +31,89 @@ import threading
 import time
 import traceback
 
-from app.jobs.store import JobStore
+POLL_S = 0.2  # stop-flag poll interval (cancellation frees a worker within about this)
+REPORT_S = 0.5  # progress report interval
+HEARTBEAT_S = REPORT_S  # kept for importers of the old name
 
-HEARTBEAT_S = 0.5  # progress/heartbeat write and stop-condition poll interval
-SERVICE_STALE_S = 15.0  # a Dask worker stops when the service has not beaten for this long
-
-_STORES: dict[str, JobStore] = {}
+# ------------------------------------------------------------------ channels
 
 
-def _store(db_path: str) -> JobStore:
-    s = _STORES.get(str(db_path))
-    if s is None:
-        s = _STORES[str(db_path)] = JobStore(db_path)
-    return s
+_POOL: dict = {}
+
+
+def init_pool_worker(parent_pid: int, queue, stops) -> None:
+    """Process-pool initializer: keep the progress queue and the stop flags, watch the service."""
+    _POOL.update(queue=queue, stops=stops)
+    watch_parent(parent_pid)
+
+
+class PoolChannel:
+    """Progress and stop flag of one run on the local process pool (slot in a shared array)."""
+
+    def __init__(self, slot: int):
+        self.slot = slot
+
+    def open(self) -> None:
+        pass
+
+    def report(self, msg: dict) -> None:
+        q = _POOL.get("queue")
+        if q is not None:
+            q.put(msg)
+
+    def stopped(self) -> bool:
+        stops = _POOL.get("stops")
+        return stops is not None and stops[self.slot] != 0
+
+
+class DaskChannel:
+    """Progress as Dask worker events on ``topic``; stop flag: the ``distributed.Event`` ``stop_name``."""
+
+    def __init__(self, topic: str, stop_name: str):
+        self.topic, self.stop_name = topic, stop_name
+        self._worker = self._event = None
+
+    def __getstate__(self):
+        return {"topic": self.topic, "stop_name": self.stop_name}
+
+    def __setstate__(self, state):
+        self.__init__(state["topic"], state["stop_name"])
+
+    def open(self) -> None:  # in the task thread
+        from distributed import Event, get_client, get_worker
+
+        self._worker = get_worker()
+        self._event = Event(self.stop_name, client=get_client())
+
+    def report(self, msg: dict) -> None:
+        self._worker.log_event(self.topic, msg)
+
+    def stopped(self) -> bool:
+        return bool(self._event.is_set())
+
+
+class LocalChannel:
+    """In-process channel (bench, tests): records reports, a settable stop flag."""
+
+    def __init__(self):
+        self.reports: list[dict] = []
+        self.stop = threading.Event()
+
+    def open(self) -> None:
+        pass
+
+    def report(self, msg: dict) -> None:
+        self.reports.append(msg)
+
+    def stopped(self) -> bool:
+        return self.stop.is_set()
+
+
+# ------------------------------------------------------------------ helpers
 
 
 def watch_parent(parent_pid: int, interval_s: float = 0.25) -> None:
-    """Pool initializer: exit this worker process as soon as the service process is gone."""
+    """Exit this worker process as soon as the service process is gone."""
 
     def loop():
         while True:
@@ -82,7 +153,7 @@ def jsonable(x):
     return str(x)
 
 
-def _worker_name() -> str:
+def worker_name() -> str:
     name = f"{socket.gethostname()}:{os.getpid()}"
     try:
         from distributed import get_worker
@@ -94,18 +165,21 @@ def _worker_name() -> str:
 
 
 class _Monitor:
-    """Heartbeat thread + stop flag of one attempt."""
+    """Reports progress and polls the stop flag of one chunk (a daemon thread)."""
 
-    def __init__(self, store: JobStore, job_id: str, attempt: int, parent_pid: int | None, wall_time_s: float | None):
-        self.store, self.job_id, self.attempt = store, job_id, attempt
-        self.parent_pid, self.wall_time_s = parent_pid, wall_time_s
+    def __init__(self, channel, spec: dict, worker: str):
+        self.channel, self.worker = channel, worker
+        self.head = {"job": spec["job_id"], "attempt": spec["attempt"], "chunk": spec.get("chunk", 0)}
+        self.wall_time_s = spec.get("wall_time_s")
         self.t0 = time.monotonic()
         self.value = 0.0
+        self._sent = -1.0
         self.stop_reason: str | None = None
         self._done = threading.Event()
-        self._thread = threading.Thread(target=self._loop, name=f"fmax-beat-{job_id[:8]}", daemon=True)
+        self._thread = threading.Thread(target=self._loop, name=f"fmax-mon-{spec['job_id'][:8]}", daemon=True)
 
     def start(self):
+        self._send()
         self._thread.start()
         return self
 
@@ -121,67 +195,60 @@ class _Monitor:
             self.stop_reason = "wall"
         return self.stop_reason is not None
 
+    def _send(self):
+        try:
+            self.channel.report({**self.head, "progress": self.value, "worker": self.worker})
+            self._sent = self.value
+        except Exception:  # a lost channel: keep computing, the result still goes back via the future
+            pass
+
     def _loop(self):
-        while not self._done.wait(HEARTBEAT_S):
+        last = time.monotonic()
+        while not self._done.wait(POLL_S):
             try:
-                if self.parent_pid is not None and os.getppid() != self.parent_pid:
-                    self.stop_reason = "service gone"
-                elif self.parent_pid is None:
-                    svc = self.store.service()
-                    if svc is not None and time.time() - svc[2] > SERVICE_STALE_S:
-                        self.stop_reason = "service gone"
-                if not self.store.beat(self.job_id, self.attempt, self.value):
-                    self.stop_reason = self.stop_reason or "superseded"
-            except Exception:  # a locked or vanished database: keep computing, try again
+                if self.channel.stopped():
+                    self.stop_reason = self.stop_reason or "stopped by the service"
+            except Exception:
                 pass
             if self.stop_reason is not None:
                 return
+            if time.monotonic() - last >= REPORT_S and self.value != self._sent:
+                self._send()
+                last = time.monotonic()
 
 
-def run_job(db_path: str, job_id: str, attempt: int | None = None, parent_pid: int | None = None,
-            wall_time_s: float | None = None) -> dict:
-    """Run one attempt of a job; returns a small summary (the result itself goes to SQLite)."""
+def run_chunk(spec: dict, channel) -> dict:
+    """Run one chunk of one attempt of a job; the outcome (and result) is the return value."""
     from app.jobs.registry import get_kind
     from core.shoulder import SimulationCancelled
 
-    store = _store(db_path)
-    if attempt is None:
-        job = store.get(job_id)
-        if job is None or job.status != "running":
-            return {"job_id": job_id, "outcome": "not running"}
-        attempt = job.attempt
-    worker = _worker_name()
-    job = store.begin(job_id, attempt, worker)
-    if job is None:
-        return {"job_id": job_id, "attempt": attempt, "outcome": "superseded", "worker": worker}
-    mon = _Monitor(store, job_id, attempt, parent_pid, wall_time_s).start()
-    outcome = "succeeded"
+    channel.open()
+    worker = worker_name()
+    mon = _Monitor(channel, spec, worker).start()
+    out = {"job_id": spec["job_id"], "attempt": spec["attempt"], "chunk": spec.get("chunk", 0), "worker": worker}
+    wall = spec.get("wall_time_s")
     try:
-        kind = get_kind(job.kind)
+        kind = get_kind(spec["kind"])
         if kind is None:
-            raise LookupError(f"unknown job kind {job.kind!r}")
-        req = kind.request_model.model_validate(job.input_data)
+            raise LookupError(f"unknown job kind {spec['kind']!r}")
+        req = kind.request_model.model_validate(json.loads(spec["input"]))
         result = jsonable(kind.run_fn(req, mon.progress, mon.should_cancel))
-        mon.close()
-        if not store.finish(job_id, attempt, result):
-            outcome = "discarded"
+        if mon.stop_reason is None:
+            return {**out, "outcome": "succeeded", "result": result}
+        raise SimulationCancelled()
     except SimulationCancelled:
-        mon.close()
         if mon.stop_reason == "wall":
-            store.fail(job_id, attempt, f"wall-time limit exceeded: the job ran longer than {wall_time_s:g} s "
-                                        "(FMAX_JOB_WALL_TIME_S)")
-            outcome = "failed"
-        else:
-            outcome = f"stopped ({mon.stop_reason})"
+            return {**out, "outcome": "failed", "error": f"wall-time limit exceeded: the job ran longer than {wall:g} s "
+                                                         "(FMAX_JOB_WALL_TIME_S)"}
+        return {**out, "outcome": "stopped", "reason": mon.stop_reason}
     except Exception as e:  # noqa: BLE001 - every failure of a run is the job's error, not a crash
-        mon.close()
         field = getattr(e, "field", None)
         reason = getattr(e, "reason", None) or str(e)
         msg = f"input.{field}: {reason}" if field else f"{type(e).__name__}: {reason}"
         if mon.stop_reason == "wall":
-            msg = f"wall-time limit exceeded: the job ran longer than {wall_time_s:g} s"
-        store.fail(job_id, attempt, msg)
-        outcome = "failed"
+            msg = f"wall-time limit exceeded: the job ran longer than {wall:g} s"
         if not field:
             traceback.print_exc()
-    return {"job_id": job_id, "attempt": attempt, "outcome": outcome, "worker": worker}
+        return {**out, "outcome": "failed", "error": msg}
+    finally:
+        mon.close()

@@ -89,8 +89,9 @@ def test_cancel_running_job_stops_the_worker(client):
     wait(client, loc, lambda j: j["status"] == "running" and j["progress"] > 0)
     c = client.delete(loc)
     assert c.status_code == 200 and c.json()["status"] == "cancelled"
-    fut = svc.inflight[job_id][1] if job_id in svc.inflight else None
-    if fut is not None:  # the worker returns within a heartbeat or two
+    run = svc.inflight.get(job_id) or next((r for r in svc.draining if r.job_id == job_id), None)
+    fut = run.futures[0] if run is not None else None
+    if fut is not None:  # the worker returns within a stop-flag poll or two
         out = fut.result(timeout=5)
         assert out["outcome"].startswith("stopped"), out
     frozen = client.get(loc).json()
