@@ -245,14 +245,10 @@ class DaskBackend:
             pass
 
     def close_run(self, token) -> None:
-        from distributed import Event
-
+        # A stop Event that was set stays set: a cancelled Dask future is 'done' at once, while its
+        # task may still be computing on a worker until it sees the flag (names are never reused).
         try:
             self.client.unpublish_dataset(self._dataset(token))
-        except Exception:  # noqa: BLE001
-            pass
-        try:
-            Event(self._stop_name(token), client=self.client).clear()
         except Exception:  # noqa: BLE001
             pass
 

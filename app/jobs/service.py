@@ -231,7 +231,7 @@ class JobService:
                 c = int(msg.get("chunk", 0))
                 if 0 <= c < len(run.progress):
                     run.progress[c] = max(run.progress[c], float(msg.get("progress", 0.0)))
-                run.worker = msg.get("worker") or run.worker
+                run.worker = msg.get("by") or run.worker
         for run in self.inflight.values():
             self.store.beat(run.job_id, run.attempt, run.value, run.worker)
 

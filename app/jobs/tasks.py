@@ -197,7 +197,7 @@ class _Monitor:
 
     def _send(self):
         try:
-            self.channel.report({**self.head, "progress": self.value, "worker": self.worker})
+            self.channel.report({**self.head, "progress": self.value, "by": self.worker})
             self._sent = self.value
         except Exception:  # a lost channel: keep computing, the result still goes back via the future
             pass
