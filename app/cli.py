@@ -1,4 +1,4 @@
-"""``fmax`` command line: the same schemas and core calls as the REST API, for tool pipelines.
+"""``fmax`` command line: the same schemas and ``app.services`` calls as the REST API, for tool pipelines.
 
     fmax headon case.json [-o out.json] [--format json|csv]
     fmax sweep sweep.json [--format csv]
@@ -53,14 +53,10 @@ def _rows_csv(columns: dict[str, list]) -> str:
 
 
 def _headon(data, args):
-    from app.api.headon import run_headon
-    from app.convert import headon_result
     from app.schemas.headon import HeadOnRequest
+    from app.services.headon import headon_json
 
-    from app.schemas.headon import HeadOnResult
-
-    req = HeadOnRequest.model_validate(data)
-    out = as_json(HeadOnResult, headon_result(req, run_headon(req)))
+    out = headon_json(HeadOnRequest.model_validate(data))
     if args.format == "csv":
         th = out["time_history"]
         cols = {k: v for k, v in th.items() if isinstance(v, list)}
@@ -69,13 +65,10 @@ def _headon(data, args):
 
 
 def _sweep(data, args):
-    from app.api.headon import sweep
-    from app.schemas.sweep import HeadOnSweepRequest
-    from app.settings import get_settings
+    from app.schemas.sweep import HeadOnSweepRequest, HeadOnSweepResult
+    from app.services.headon import sweep
 
-    from app.schemas.sweep import HeadOnSweepResult
-
-    out = as_json(HeadOnSweepResult, sweep(get_settings(), HeadOnSweepRequest.model_validate(data)))
+    out = as_json(HeadOnSweepResult, sweep(HeadOnSweepRequest.model_validate(data)))
     if args.format == "csv":
         cols = {out["parameter"]: _expand(out, 0)}
         if out["parameter2"]:
@@ -96,23 +89,22 @@ def _expand(out, axis):
 
 def _report(data, args):
     from app.schemas.headon import HeadOnRequest
-    from app.web.routes import solve_report
+    from app.web.report import render_report
 
-    req = HeadOnRequest.model_validate(data)
-    return solve_report(req, "").body.decode()
+    return render_report(HeadOnRequest.model_validate(data))
 
 
 def _shoulder(data, args):
     from app.convert import shoulder_case, shoulder_result
     from app.schemas.shoulder import ShoulderRequest
-    from core.constants import MN
-    from core.shoulder import popov_estimate, simulate, simulate_adaptive
+    from app.services.shoulder import estimate_dict
+    from core.shoulder import simulate, simulate_adaptive
 
     req = ShoulderRequest.model_validate(data)
     case = shoulder_case(req)
-    est = popov_estimate(case)
+    est = {k: v for k, v in estimate_dict(case).items() if k in ("fmax_mn", "time_of_max_s")}
     if args.estimate:
-        return {"fmax_mn": est.fmax_n / MN, "time_of_max_s": est.time_of_max_s}
+        return est
 
     def bar(frac):
         n = int(40 * frac)
@@ -127,7 +119,7 @@ def _shoulder(data, args):
     bar(1.0)
     sys.stderr.write("\n")
     out = shoulder_result(res)
-    out["estimate"] = {"fmax_mn": est.fmax_n / MN, "time_of_max_s": est.time_of_max_s}
+    out["estimate"] = est
     if args.format == "csv":
         return _rows_csv({"time_s": out["time_history"]["time_s"], "force_mn": out["time_history"]["force_mn"],
                           **{k: v for k, v in out["ship_motion"].items()}})
@@ -135,12 +127,10 @@ def _shoulder(data, args):
 
 
 def _floe_size(data, args):
-    from app.api.studies import run_floe_size
-    from app.schemas.studies import FloeSizeRequest
+    from app.schemas.studies import FloeSizeRequest, FloeSizeResult
+    from app.services.studies import floe_size
 
-    from app.schemas.studies import FloeSizeResult
-
-    out = as_json(FloeSizeResult, run_floe_size(FloeSizeRequest.model_validate(data)))
+    out = as_json(FloeSizeResult, floe_size(FloeSizeRequest.model_validate(data)))
     if args.format == "csv":
         return _rows_csv({"diameter_m": out["diameter_m"], "fmax_normal_mn": out["fmax_normal_mn"],
                           "cumulative_probability": out["cumulative_probability"]})
@@ -148,10 +138,8 @@ def _floe_size(data, args):
 
 
 def _polar_class(data, args):
-    from app.api.rules import polar_class
-    from app.schemas.rules import PolarClassRequest
-
-    from app.schemas.rules import PolarClassResult
+    from app.schemas.rules import PolarClassRequest, PolarClassResult
+    from app.services.rules import polar_class
 
     return as_json(PolarClassResult, polar_class(PolarClassRequest.model_validate(data)))
 

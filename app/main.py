@@ -13,13 +13,15 @@ from starlette.middleware.trustedhost import TrustedHostMiddleware
 from app import __version__
 from app.api import headon, numerical, rules, shoulder, studies
 from app.api import jobs as jobs_api
-from app.jobs import pages as jobs_pages
 from app.jobs.service import job_service_lifespan
 from app.docs import mount_docs
 from app.errors import COMMON_RESPONSES, HANDLED, arithmetic_handler, http_exception_handler, physical_input_handler
 from app.observability import ObservabilityMiddleware, configure_logging, metrics_response
 from app.settings import get_settings
+from app.web import jobs as web_jobs
 from app.web import routes as web_routes
+from app.web import studies as web_studies
+from app.web.templating import STATIC_URL, static_files
 
 DESCRIPTION = """
 Ship-ice ramming loads by the methods of Transport Canada report TP 12734E (Daley, Hayward, Riska,
@@ -55,11 +57,13 @@ def create_app() -> FastAPI:
     app.include_router(headon.router)
     app.include_router(numerical.router)
     app.include_router(web_routes.router)
+    app.include_router(web_studies.router)
     app.include_router(shoulder.router)
     app.include_router(jobs_api.router)
-    app.include_router(jobs_pages.router)
+    app.include_router(web_jobs.router)
     app.include_router(rules.router)
     app.include_router(studies.router)
+    app.mount(STATIC_URL, static_files(), name="web_static")  # the pages' CSS and JS (app/web/static)
 
     @app.get("/healthz", operation_id="healthz", tags=["service"])
     def healthz() -> dict[str, str]:

@@ -1,11 +1,7 @@
-"""Annotated dependency aliases shared by the routers."""
+"""Annotated dependency aliases of the routers (defined in ``app.deps``, shared with the HTML pages)."""
 
 from __future__ import annotations
 
-from typing import Annotated
+from app.deps import Jobs, Owner, SettingsDep, job_owner, job_service
 
-from fastapi import Depends
-
-from app.settings import Settings, get_settings
-
-SettingsDep = Annotated[Settings, Depends(get_settings)]
+__all__ = ["Jobs", "Owner", "SettingsDep", "job_owner", "job_service"]

@@ -6,27 +6,14 @@ import math
 
 from pydantic import Field, model_validator
 
-from app.convert import headon_inputs, headon_result, provenance, shoulder_case, shoulder_result
+from app.convert import headon_inputs, provenance, shoulder_case, shoulder_result
 from app.jobs.registry import register_kind
 from app.schemas.common import Strict
 from app.schemas.headon import HeadOnRequest
 from app.schemas.shoulder import ShoulderRequest
-from core.constants import MN, TONNE
+from app.services.shoulder import estimate_dict
 
 _HISTORY_KEYS = ("time_history", "ship_motion", "floe_motion", "contact_track_hull_m")
-
-
-def estimate_dict(case) -> dict:
-    """The 1D energy (Popov) estimate, the same fields as POST /api/v1/shoulder/estimate."""
-    from core.shoulder import popov_estimate
-
-    r = popov_estimate(case)
-    return {
-        "fmax_mn": r.fmax_n / MN, "time_of_max_s": r.time_of_max_s,
-        "effective_mass_t": r.effective_mass_kg / TONNE, "ship_effective_mass_t": r.ship_effective_mass_kg / TONNE,
-        "ice_effective_mass_t": r.ice_effective_mass_kg / TONNE, "normal_speed_m_s": r.normal_speed_m_s,
-        "energy_kj": r.energy_j / 1e3, "penetration_m": r.penetration_m, "contact_area_m2": r.area_m2,
-    }
 
 
 def _check_run(case, dt_s: float, duration_s: float, method: str) -> None:
@@ -133,10 +120,10 @@ def check_headon(req: HeadOnRequest) -> None:
 
 
 def run_headon_job(req: HeadOnRequest, progress, should_cancel) -> dict:
-    from app.api.headon import run_headon
+    from app.services.headon import headon
 
     progress(0.0)
-    return headon_result(req, run_headon(req))
+    return headon(req)
 
 
 register_kind("shoulder", ShoulderRequest, run_shoulder, check_shoulder, "3D shoulder impact (and the 1D estimate)")

@@ -34,10 +34,10 @@ def check_headon_sweep(req: HeadOnSweepRequest) -> None:
 
 
 def run_headon_sweep(req: HeadOnSweepRequest, progress, should_cancel) -> dict:
-    from app.api.headon import sweep
+    from app.services.headon import sweep
 
     progress(0.0)
-    return HeadOnSweepResult.model_validate(sweep(_settings(), req)).model_dump(mode="json")
+    return HeadOnSweepResult.model_validate(sweep(req, _settings().max_sweep_points)).model_dump(mode="json")
 
 
 # --- numerical ---------------------------------------------------------------------------------
@@ -180,7 +180,7 @@ def check_shoulder_sweep(req: ShoulderSweepRequest) -> None:
 
 
 def run_shoulder_sweep(req: ShoulderSweepRequest, progress, should_cancel) -> dict:
-    from app.jobs.kinds import estimate_dict
+    from app.services.shoulder import estimate_dict
     from core.shoulder import simulate_batch
 
     cases = [shoulder_case(r) for r in shoulder_sweep_requests(req)]

@@ -172,6 +172,12 @@ ARCTIC_FLOE_EXAMPLE = {
     "ice": {"equivalent_stiffness_mn_m": 8.0, "friction": 0.1, "floe": {"diameter_m": 328, "thickness_m": 5, "density_kg_m3": 900}},
 }
 
+#: OpenAPI examples of the head-on bodies (``/api/v1/headon``, ``/api/v1/headon/report``)
+HEADON_EXAMPLES = {
+    "arctic": {"summary": "M.V. ARCTIC, 4 kn, infinite ice (report Table 2)", "value": ARCTIC_EXAMPLE},
+    "arctic_floe": {"summary": "M.V. ARCTIC, 4 kn, 328 m floe 5 m thick", "value": ARCTIC_FLOE_EXAMPLE},
+}
+
 
 class ModeOut(Out):
     frequency_hz: float

@@ -194,7 +194,8 @@ def _list(text: str) -> list:
     return [_number(t) for t in re.split(r"[\s,;]+", text.strip()) if t]
 
 
-def _set(payload: dict, path: str, value) -> None:
+def set_path(payload: dict, path: str, value) -> None:
+    """``payload[a][b][c] = value`` for the dotted form-field name ``a.b.c`` (every form of the service)."""
     keys = path.split(".")
     node = payload
     for k in keys[:-1]:
@@ -223,7 +224,7 @@ def parse_form(raw: Mapping[str, str]) -> tuple[dict, FormState]:
         if not text:
             state.add(value_field, "Field required")
             continue
-        _set(payload, target, _number(text))
+        set_path(payload, target, _number(text))
     floe_choice = values["floe"] or "infinite"
     if floe_choice not in ("infinite", "floe"):
         state.add("floe", "choose infinite or floe")
@@ -250,7 +251,7 @@ def parse_form(raw: Mapping[str, str]) -> tuple[dict, FormState]:
             value = _number(text)
         if name == "ship.mass_distribution" and text == "tabulated":
             value = {k: _list(values[f"ship.mass_distribution.{k}"]) for k in TABLE_FIELDS}
-        _set(payload, name, value)
+        set_path(payload, name, value)
     if floe_choice == "floe":
         payload["ice"].setdefault("floe", {})
     if md != "tabulated":

@@ -1,6 +1,7 @@
 """Context of the HTML report: the same numbers as ``POST /api/v1/headon`` plus plots and methods.
 
-``report_context(req, result)`` takes the validated request and the dict of ``app.convert.headon_result``
+``render_report(req)`` is the page: ``app.services.report.headon_report`` for the numbers, then
+``report_context(req, result)``, which takes the validated request and the dict of ``app.convert.headon_result``
 (so the report shows exactly what the JSON API returns) and builds everything ``templates/report.html``
 needs. Later sections hook in without touching this module's callers:
 
@@ -371,4 +372,22 @@ def report_context(req: HeadOnRequest, result: dict, *, extra_columns=None, extr
     }
 
 
-__all__ = ["RESULT_ROWS", "envelopes_csv", "fmt", "histories_csv", "report_context"]
+
+
+def render_report(req: HeadOnRequest, base_url: str = "", options=None) -> str:
+    """The HTML report of a case (solve errors propagate: PhysicalInputError, ArithmeticError)."""
+    from app.services.report import headon_report
+    from app.web.sections import PageOptions, rule_column
+    from app.web.templating import render_text
+
+    options = options or PageOptions()
+    data = headon_report(req, options.polar_class, options.numerical)
+    rules = data.rules
+    columns = [rule_column(rules)] if rules and "longitudinal" in rules else []
+    ctx = report_context(req, data.result, options=options, rules=rules, numerical=data.numerical,
+                         extra_columns=columns)
+    ctx["share_url"] = base_url.rstrip("/") + ctx["share_path"]
+    return render_text("report.html", **ctx)
+
+
+__all__ = ["RESULT_ROWS", "envelopes_csv", "fmt", "histories_csv", "render_report", "report_context"]

@@ -1,74 +1,29 @@
 """HTML form and printable report (issue 3): ``GET /``, ``GET|POST /report``, ``POST /api/v1/headon/report``.
 
 The form fills a ``HeadOnRequest`` (``app.web.forms``); the report renders exactly the dict that
-``POST /api/v1/headon`` returns (``app.convert.headon_result`` on ``app.api.headon.run_headon``).
-Invalid or physically impossible entries re-render the form with status 422 and the message next to
-the field; the user's entries are kept.
+``POST /api/v1/headon`` returns (``app.services.report.headon_report`` through
+``app.web.report.render_report``). Invalid or physically impossible entries re-render the form with
+status 422 and the message next to the field; the user's entries are kept.
 """
 
 from __future__ import annotations
 
 import logging
-from pathlib import Path
 
 from fastapi import APIRouter, Body, Request
 from fastapi.concurrency import run_in_threadpool
-from fastapi.responses import HTMLResponse, PlainTextResponse, Response
-from jinja2 import Environment, FileSystemLoader, StrictUndefined
-from markupsafe import Markup
+from fastapi.responses import HTMLResponse
 
-from app import __version__
-from app.api.headon import HEADON_EXAMPLES, run_headon
-from app.convert import headon_result
-from app.schemas.headon import HeadOnRequest, HeadOnResult
-from app.web.forms import (
-    CHOICE_UNITS,
-    EXAMPLES,
-    FIELDS,
-    FORM_ERROR,
-    GROUPS,
-    VALUE_UNITS,
-    FormState,
-    default_state,
-    field_for_loc,
-    form_values,
-    validate_form,
-)
-from app.web.report import report_context
-from app.web.sections import POLAR_CHOICES, PageOptions, numerical_section, rule_column, rule_values, split_page_options
+from app.schemas.headon import HEADON_EXAMPLES, HeadOnRequest
+from app.web.forms import EXAMPLES, FORM_ERROR, FormState, default_state, field_for_loc, form_values, validate_form
+from app.web.report import render_report
+from app.web.sections import PageOptions, split_page_options
+from app.web.templating import render
 from core.headon.system import PhysicalInputError
 
 log = logging.getLogger(__name__)
 
-TEMPLATES_DIR = Path(__file__).resolve().parents[2] / "templates"
-STATIC_DIR = Path(__file__).resolve().parent / "static"
-
-env = Environment(loader=FileSystemLoader(TEMPLATES_DIR), autoescape=True, undefined=StrictUndefined,
-                  trim_blocks=True, lstrip_blocks=True)
-env.globals.update(version=__version__, groups=GROUPS, polar_choices=POLAR_CHOICES, FORM_ERROR=FORM_ERROR, choice_units=CHOICE_UNITS,
-                   value_units=VALUE_UNITS,
-                   CHOICE_VALUE_IDS={r: FIELDS[v].dom_id for v, r in VALUE_UNITS.items()})
-_CSS = (STATIC_DIR / "fmax.css").read_text(encoding="utf-8")
-
 router = APIRouter()
-
-
-def _include_studies() -> None:
-    from app.web.studies import router as studies_router
-
-    router.include_router(studies_router)
-
-
-def _css() -> Markup:
-    # our own stylesheet (no user input): not HTML-escaped, <style> is a raw-text element
-    return Markup(_CSS)
-
-
-env.globals["inline_css"] = _css
-
-
-def render(name: str, status_code: int = 200, **ctx) -> HTMLResponse:
-    return HTMLResponse(env.get_template(name).render(**ctx), status_code=status_code)
 
 
 def render_form(state: FormState, status_code: int = 200, example: str | None = None,
@@ -81,15 +36,7 @@ def render_form(state: FormState, status_code: int = 200, example: str | None = 
 
 def solve_report(req: HeadOnRequest, base_url: str, options: PageOptions | None = None) -> HTMLResponse:
     """Solve and render (PhysicalInputError and ArithmeticError propagate to the caller)."""
-    # exactly what POST /api/v1/headon returns: the same dict through the same response model
-    result = HeadOnResult.model_validate(headon_result(req, run_headon(req))).model_dump(mode="json")
-    options = options or PageOptions()
-    rules = rule_values(req, options.polar_class) if options.polar_class != "none" else None
-    columns = [rule_column(rules)] if rules and "longitudinal" in rules else []
-    numerical = numerical_section(req) if options.numerical else None
-    ctx = report_context(req, result, options=options, rules=rules, numerical=numerical, extra_columns=columns)
-    ctx["share_url"] = base_url.rstrip("/") + ctx["share_path"]
-    return render("report.html", **ctx)
+    return HTMLResponse(render_report(req, base_url, options))
 
 
 def _report_from_values(raw: dict[str, str], base_url: str) -> HTMLResponse:
@@ -105,19 +52,6 @@ def _report_from_values(raw: dict[str, str], base_url: str) -> HTMLResponse:
         log.info("head-on case not solvable: %s", exc)
         state.add(FORM_ERROR, f"the case could not be solved: {exc}")
     return render_form(state, 422, options=options)
-
-
-_STATIC = {"fmax.js": "text/javascript; charset=utf-8", "fmax.css": "text/css; charset=utf-8",
-           "jobs.js": "text/javascript; charset=utf-8"}
-
-
-@router.get("/static/web/{name}", operation_id="web_static", include_in_schema=False)
-def web_static(name: str) -> Response:
-    """The form's and report's own CSS and JS (no CDN; the CSS is also inlined into every page)."""
-    if name not in _STATIC:
-        return PlainTextResponse("not found", status_code=404)
-    return Response((STATIC_DIR / name).read_bytes(), media_type=_STATIC[name],
-                    headers={"cache-control": "public, max-age=3600"})
 
 
 @router.get("/", operation_id="web_form", response_class=HTMLResponse, include_in_schema=False)
@@ -155,6 +89,3 @@ async def report_post(request: Request) -> HTMLResponse:
              responses={200: {"content": {"text/html": {}}, "description": "the HTML report"}})
 def headon_report(request: Request, req: HeadOnRequest = Body(openapi_examples=HEADON_EXAMPLES)) -> HTMLResponse:
     return solve_report(req, str(request.base_url))
-
-
-_include_studies()

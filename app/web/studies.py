@@ -1,9 +1,9 @@
 """Design studies page (issue 8): ``GET /studies``, ``GET /studies/sweep``, ``GET /studies/floe-size``.
 
-(a) an analytical sweep of one parameter over a range, through ``app.api.headon.sweep`` (the same
-    function as ``POST /api/v1/headon/sweep``, so the table equals the API), with Fmax vs the
+(a) an analytical sweep of one parameter over a range, through ``app.services.headon.sweep`` (the
+    same function as ``POST /api/v1/headon/sweep``, so the table equals the API), with Fmax vs the
     parameter, a table, a CSV download and, for kappa, the frequencies and amplitudes A_j (Figs 6-7);
-(b) a floe-size study through ``app.api.studies.run_floe_size`` (``POST /api/v1/headon/floe-size``):
+(b) a floe-size study through ``app.services.studies.floe_size`` (``POST /api/v1/headon/floe-size``):
     Fmax vs floe diameter with the infinite-ice value and the design force (Fig 27) and the
     lifetime exceedance curve.
 
@@ -28,17 +28,17 @@ from fastapi.concurrency import run_in_threadpool
 from fastapi.responses import HTMLResponse
 from pydantic import ValidationError
 
-from app.api.headon import sweep
-from app.api.studies import run_floe_size
 from app.schemas.headon import ARCTIC_EXAMPLE, ARCTIC_FLOE_EXAMPLE
 from app.schemas.studies import FloeSizeRequest
 from app.schemas.sweep import HeadOnSweepRequest
-from app.settings import get_settings
+from app.services.headon import sweep
+from app.services.studies import floe_size
 from app.sweep import SweepError
 from app.web.forms import FIELDS, FORM_ERROR, FormState, form_values, share_query, validate_form
 from app.web.plots import Panel, Series, panels_svg
 from app.web.report import _data_url, fmt
 from app.web.sections import PAGE_PARAMS
+from app.web.templating import render
 from core.headon.system import PhysicalInputError
 
 log = logging.getLogger(__name__)
@@ -238,7 +238,7 @@ def run_sweep_page(raw: Mapping[str, str], case: Case) -> tuple[StudyState, dict
         body.update(parameter2=speed_key, values2=[float(payload[speed_key])])
     try:
         sreq = HeadOnSweepRequest.model_validate(body)
-        out = sweep(get_settings(), sreq)
+        out = sweep(sreq)
     except SweepError as exc:
         parts = exc.field.split(".")
         if parts[0] == "values":
@@ -345,7 +345,7 @@ def run_floe_page(raw: Mapping[str, str], case: Case) -> tuple[StudyState, dict 
                **{("distribution", key): name for name, key in _FS_DIST.items()}, ("distribution", "kind"): "fs.kind"}
     try:
         freq = FloeSizeRequest.model_validate(body)
-        out = run_floe_size(freq)
+        out = floe_size(freq)
     except ValidationError as exc:
         for err in exc.errors():
             loc = tuple(str(x) for x in err.get("loc", ()))
@@ -398,8 +398,6 @@ def _floe_view(out: dict, freq: FloeSizeRequest) -> dict:
 # ---------------------------------------------------------------- pages
 
 def _page(raw: Mapping[str, str], which: str | None) -> HTMLResponse:
-    from app.web.routes import render
-
     case = _case(raw)
     sweep_state, sweep_view = (run_sweep_page(raw, case) if which == "sweep" else (_state(raw, SWEEP_FIELDS), None))
     floe_state, floe_view = (run_floe_page(raw, case) if which == "floe" else (_state(raw, FLOE_FIELDS), None))

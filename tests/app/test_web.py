@@ -431,13 +431,13 @@ def test_bad_polar_class_is_422_next_to_the_field_and_escaped():
 
 
 def test_rule_error_is_shown_not_500(monkeypatch):
-    from app.web import sections
+    from app.services import report
     from core.rules import RuleInputError
 
     def boom(req):
         raise RuleInputError("alpha_stem_deg", f"out of range {EVIL}")
 
-    monkeypatch.setattr(sections, "polar_class_loads", boom)
+    monkeypatch.setattr(report, "polar_class_loads", boom)
     r = client.get(_arctic_url(polar_class="PC2"))
     assert r.status_code == 200  # the direct report stands; the rule block says why it is missing
     check_html(r.text)
@@ -466,7 +466,7 @@ def test_numerical_section_equals_numerical_api(numerical_page):
 
 
 def test_c2_study_values_and_c1_statement(numerical_page):
-    from app.web.sections import C2_VALUES
+    from app.services.report import C2_VALUES
 
     assert "C1 = 3 MPa assumed" in numerical_page  # the ARCTIC case gives keq, not C1
     # the irreversible value at C2 = 0 equals the numerical endpoint with C1 = 3 MPa, C2 = 0
@@ -494,7 +494,7 @@ def test_numerical_off_by_default():
 def test_shoulder_job_page_shows_ur_i2_glancing_force(tmp_path, monkeypatch):
     import time
 
-    from app.jobs.pages import rule_glancing
+    from app.web.jobs import rule_glancing
     from app.main import create_app
     from app.schemas.shoulder import SHOULDER_EXAMPLE
     from app.settings import get_settings
@@ -515,10 +515,10 @@ def test_shoulder_job_page_shows_ur_i2_glancing_force(tmp_path, monkeypatch):
             r = c.post("/shoulder/jobs", data=fields, follow_redirects=False)
             assert r.status_code == 303 and r.headers["location"].endswith("?polar_class=PC4")
             job_id = r.headers["location"].split("/")[-1].split("?")[0]
-            t_end = time.monotonic() + 60
-            while c.get(f"/api/v1/jobs/{job_id}").json()["status"] in ("queued", "running"):
-                assert time.monotonic() < t_end
-                time.sleep(0.1)
+            for _ in range(20_000):  # wait for the job to finish (a hang guard, not a speed limit)
+                if c.get(f"/api/v1/jobs/{job_id}").json()["status"] not in ("queued", "running"):
+                    break
+                time.sleep(0.05)
             job = c.get(f"/api/v1/jobs/{job_id}").json()
             assert job["status"] == "succeeded" and "polar_class" not in job["input"]  # the input schema is untouched
             page = c.get(r.headers["location"]).text

@@ -1,54 +1,33 @@
-"""HTML pages of the background jobs: the 3D shoulder form (with the instant 1D estimate) and the
+"""HTML pages of the background jobs (``app.services.jobs``): the 3D shoulder form (with the instant 1D estimate) and the
 job page (live progress, then the 3D report). ``GET /shoulder``, ``POST /shoulder/jobs``,
 ``GET /jobs/{id}``; the page polls ``GET /api/v1/jobs/{id}`` with a few lines of local JS and
 falls back to ``<meta refresh>`` without JS."""
 
 from __future__ import annotations
 
-import math
 import types
 import typing
-from pathlib import Path
 from typing import Any, Literal
 
 from fastapi import APIRouter, Request
 from fastapi.concurrency import run_in_threadpool
-from fastapi.exceptions import RequestValidationError
 from fastapi.responses import HTMLResponse, RedirectResponse
-from jinja2 import Environment, FileSystemLoader
 from markupsafe import Markup
 from pydantic import BaseModel
 
-from app import __version__
-from app.api.jobs import Jobs, Owner, _valid_id, job_json, validate_job_input
-from app.convert import canonical_json, shoulder_case
-from app.jobs import plots
-from app.jobs.kinds import estimate_dict
+from app.convert import shoulder_case
+from app.deps import Jobs, Owner
 from app.jobs.store import QueueFull
 from app.schemas.shoulder import SHOULDER_EXAMPLE, ShoulderRequest
-from core.rules import POLAR_CLASSES, RULE_REVISION, RULE_VERIFIED, RuleInputError, bow_area_loads
-
-ROOT = Path(__file__).resolve().parents[2]
-TEMPLATES = ROOT / "templates"
-CSS = ROOT / "app" / "web" / "static" / "fmax.css"
-
-env = Environment(loader=FileSystemLoader(TEMPLATES), autoescape=True, trim_blocks=True, lstrip_blocks=True)
-
-
-def _css() -> Markup:
-    # the project's own stylesheet (no user input) for base.html's <style>
-    return Markup(CSS.read_text(encoding="utf-8")) if CSS.exists() else Markup("")
-
-
-# extend the project's base.html (app/web) when it is there, else our own minimal layout
-env.globals.update(version=__version__, inline_css=_css,
-                   layout="base.html" if (TEMPLATES / "base.html").exists() else "jobs/layout.html")
+from app.services.jobs import JobInputError, JobNotFound, job_json, read_job, submit_job, validate_job_input
+from app.services.rules import rule_glancing
+from app.services.shoulder import estimate_dict
+from app.web import plots
+from app.web.forms import set_path
+from app.web.templating import render
+from core.rules import POLAR_CLASSES, RULE_REVISION, RULE_VERIFIED
 
 router = APIRouter(include_in_schema=False)
-
-
-def render(name: str, status_code: int = 200, **ctx) -> HTMLResponse:
-    return HTMLResponse(env.get_template(name).render(**ctx), status_code=status_code)
 
 
 # ------------------------------------------------------------------ the form, from the model
@@ -108,32 +87,6 @@ def _polar_class(text) -> tuple[str | None, str | None]:
     return None, f"unknown Polar Class; choose none or one of {', '.join(POLAR_CLASSES)}"
 
 
-def rule_glancing(inp: dict, polar_class: str) -> dict:
-    """UR I2 bow-area (I2.3.2.1) glancing load for the shoulder case: that ship's displacement and length,
-    the impact point's distance aft of the FP (stem at the FP) and its alpha and beta' (from the vertical)."""
-    from core.shoulder.model import _plate, _ship, _floe  # the geometry the 3D run uses
-
-    req = ShoulderRequest.model_validate(inp)
-    case = shoulder_case(req)
-    sd, fd = _ship(case), _floe(case)
-    pg = _plate(case, sd, fd)
-    x_fp = 0.5 * case.length_m - pg.point_body_m[0]
-    alpha = math.degrees(case.waterline_angle_rad)
-    beta_p = math.degrees(pg.beta_vertical_rad)
-    out = {"polar_class": polar_class, "rule_revision": RULE_REVISION, "rule_verified": RULE_VERIFIED,
-           "displacement_t": sd.mass_kg / 1000.0, "length_m": case.length_m, "x_from_fp_m": x_fp,
-           "waterline_angle_deg": alpha, "normal_frame_angle_deg": beta_p}
-    try:
-        ba = bow_area_loads(polar_class, displacement_kt=sd.mass_kg / 1.0e6, length_m=case.length_m,
-                            x_from_fp_m=x_fp, waterline_angle_deg=alpha, beta_prime_deg=beta_p)
-    except (RuleInputError, ArithmeticError, ValueError) as exc:
-        out["error"] = str(exc)
-        return out
-    out.update(force_mn=ba.force_mn, governing=ba.governing, fa=ba.fa, line_load_mn_m=ba.line_load_mn_m,
-               pressure_mpa=ba.pressure_mpa, patch_width_m=ba.patch_width_m, patch_height_m=ba.patch_height_m)
-    return out
-
-
 def _flatten(d: dict, prefix: str = "") -> dict[str, Any]:
     out = {}
     for k, v in d.items():
@@ -172,11 +125,7 @@ def parse_form(raw) -> tuple[dict, dict[str, str]]:
         except ValueError:
             errors[name] = "not a number"
             continue
-        node = data
-        *path, last = name.split(".")
-        for p in path:
-            node = node.setdefault(p, {})
-        node[last] = v
+        set_path(data, name, v)
     return data, errors
 
 
@@ -185,9 +134,9 @@ def _validate(data: dict, errors: dict[str, str]):
         return None
     try:
         return validate_job_input("shoulder", data)
-    except RequestValidationError as e:
+    except JobInputError as e:
         for err in e.errors():
-            loc = [str(x) for x in err["loc"][2:]]
+            loc = [str(x) for x in err["loc"]]
             name = ".".join(loc)
             while loc and name not in FIELDS:
                 loc = loc[:-1]
@@ -234,7 +183,7 @@ async def shoulder_submit(request: Request, owner: Owner, jobs: Jobs):
     if req is None:
         return _form(request, values, errors, status_code=422)
     try:
-        job = await run_in_threadpool(jobs.submit, "shoulder", canonical_json(req), owner)
+        job = await run_in_threadpool(submit_job, jobs, "shoulder", req, owner)
     except QueueFull as e:
         errors["_form"] = str(e)
         return _form(request, values, errors, status_code=429)
@@ -246,7 +195,7 @@ async def shoulder_submit(request: Request, owner: Owner, jobs: Jobs):
 def _report(job: dict, polar_class: str | None = None) -> dict:
     res, inp = job.get("result"), job["input"]
     ctx: dict[str, Any] = {"inputs": _flatten(inp), "polar_classes": POLAR_CLASSES, "polar_class": polar_class or "none",
-                           "rule": None}
+                           "rule": None, "force_svg": None}
     if job["status"] != "succeeded" or job["kind"] != "shoulder" or not res:
         return ctx
     if polar_class:
@@ -268,10 +217,13 @@ def _report(job: dict, polar_class: str | None = None) -> dict:
 
 @router.get("/jobs/{job_id}", response_class=HTMLResponse)
 def job_page(job_id: str, owner: Owner, jobs: Jobs, polar_class: str | None = None) -> HTMLResponse:
-    job = jobs.store.get(job_id.lower(), owner) if _valid_id(job_id) else None
-    if job is None:
+    try:
+        job = read_job(jobs, job_id, owner)
+    except JobNotFound:
         return render("jobs/missing.html", 404, job_id=job_id)
     j = job_json(job)
+    for optional in ("note", "error", "result"):  # the page's template is strict about undefined names
+        j.setdefault(optional, None)
     pc, pc_error = _polar_class(polar_class)
     return render("jobs/job.html", job=j, active=j["status"] in ("queued", "running"), polar_error=pc_error,
                   **_report(j, pc))

@@ -1,0 +1,74 @@
+"""Head-on ram (THEORY sections 2-5): solve, the result dict of ``POST /api/v1/headon``, the eq 70
+correction and the vectorised sweep."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from app.convert import ensure_finite, headon_inputs, headon_result, provenance, speed_m_s
+from app.schemas.headon import C2CorrectionRequest, HeadOnRequest, HeadOnResult
+from app.schemas.sweep import HeadOnSweepRequest
+from app.sweep import sweep_inputs
+from core.constants import MN, TONNE
+from core.contact import crushing_coefficient
+from core.headon.analytical import HeadOnSolution, solve_headon
+from core.headon.energy import c2_correction_factor, energy_fmax_n, normal_kinetic_energy_j
+from core.studies.sweep import headon_sweep
+
+
+def run_headon(req: HeadOnRequest) -> HeadOnSolution:
+    """Solve one head-on case (the JSON endpoint, the report page, jobs and the CLI)."""
+    inp = headon_inputs(req)
+    return solve_headon(inp.params, crushing=inp.crushing, mass_distribution=inp.mass_distribution, table=inp.table)
+
+
+def headon(req: HeadOnRequest) -> dict:
+    """The result dict of ``POST /api/v1/headon`` (before its response model)."""
+    return headon_result(req, run_headon(req))
+
+
+def headon_json(req: HeadOnRequest) -> dict:
+    """Exactly the JSON that ``POST /api/v1/headon`` answers: the result through ``HeadOnResult``."""
+    return HeadOnResult.model_validate(headon(req)).model_dump(mode="json")
+
+
+def c2_correction(req: C2CorrectionRequest) -> dict:
+    """Eq 70 pressure-area correction factor r(C2) and the energy-method force (eqs 64-70)."""
+    ship = req.ship
+    alpha, beta = np.radians(ship.waterline_angle_deg), np.radians(ship.stem_angle_deg)
+    c1 = req.pressure_c1_mpa * MN
+    t_n = float(normal_kinetic_energy_j(ship.displacement_t * TONNE, ship.added_mass_surge, speed_m_s(req), beta))
+    f = float(energy_fmax_n(c1, req.pressure_exponent_c2, alpha, beta, t_n))
+    e = 3.0 - 2.0 * req.pressure_exponent_c2
+    u_max = (e * t_n / float(crushing_coefficient(c1, req.pressure_exponent_c2, alpha, beta))) ** (1.0 / e)  # eq 68
+    return ensure_finite({
+        "factor": float(c2_correction_factor(c1, req.pressure_exponent_c2, alpha, beta, t_n)),
+        "energy_fmax_normal_mn": f / MN,
+        "energy_fmax_c2_05_mn": float(energy_fmax_n(c1, 0.5, alpha, beta, t_n)) / MN,
+        "normal_kinetic_energy_mj": t_n / MN,
+        "max_crush_depth_m": u_max,
+    })
+
+
+def sweep(req: HeadOnSweepRequest, max_points: int | None = None) -> dict:
+    """The result dict of ``POST /api/v1/headon/sweep``; ``max_points`` defaults to FMAX_MAX_SWEEP_POINTS."""
+    if max_points is None:
+        from app.settings import get_settings
+
+        max_points = get_settings().max_sweep_points
+    paths, axes, inp = sweep_inputs(req, max_points)
+    r = headon_sweep(inp.params, crushing=inp.crushing, mass_distribution=inp.mass_distribution, table=inp.table)
+    out = {
+        "parameter": paths[0], "values": axes[0].tolist(),
+        "parameter2": paths[1] if len(paths) > 1 else None, "values2": axes[1].tolist() if len(paths) > 1 else None,
+        "shape": [a.size for a in axes],
+        "fmax_normal_mn": (r["fmax_n"] / MN).tolist(), "fmax_vertical_mn": (r["fmax_vertical_n"] / MN).tolist(),
+        "time_of_max_s": r["time_of_max_s"].tolist(), "contact_duration_s": r["contact_end_s"].tolist(),
+        "kappa": r["kappa"].tolist(), "rule_fmax_normal_mn": (r["rule_fmax_n"] / MN).tolist(),
+        "c2_factor": r["c2_factor"].tolist(), "c2_corrected_fmax_normal_mn": (r["c2_corrected_fmax_n"] / MN).tolist(),
+        "provenance": provenance(req, "vectorised analytical residue solution, TP 12734E eqs 39-42, 61, 70"),
+    }
+    if req.include_modes:
+        out.update(frequencies_hz=r["frequency_hz"].tolist(), amplitudes=r["amplitude_report"].tolist(),
+                   residues=r["residue"].tolist())
+    return ensure_finite(out)
