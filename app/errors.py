@@ -5,10 +5,7 @@ from __future__ import annotations
 from fastapi import Request
 from fastapi.responses import JSONResponse
 
-from core.headon.system import PhysicalInputError
-from core.rules import RuleInputError
-from core.shoulder import ShoulderInputError
-from app.sweep import SweepError
+from core.errors import FmaxInputError
 
 
 def physical_error_detail(field: str, message: str, kind: str = "physical") -> list[dict]:
@@ -28,7 +25,7 @@ async def arithmetic_handler(request: Request, exc: Exception) -> JSONResponse:
     )
 
 
-HANDLED = (PhysicalInputError, ShoulderInputError, RuleInputError, SweepError)
+HANDLED = (FmaxInputError,)  # PhysicalInputError, ShoulderInputError, RuleInputError, SweepError, ...
 
 
 async def http_exception_handler(request: Request, exc) -> JSONResponse:

@@ -12,6 +12,7 @@ from pydantic import BaseModel, TypeAdapter, ValidationError
 
 from app.convert import headon_inputs
 from app.schemas.headon import FloeSpec, HeadOnRequest, IceSpec, ShipSpec
+from core.errors import FmaxInputError
 from core.headon.system import PhysicalInputError
 
 #: alternatives that a swept field replaces (exactly-one-of groups of API.md)
@@ -23,10 +24,8 @@ EXCLUSIVE = [
 GEOSIM = "geosim_scale"
 
 
-class SweepError(ValueError):
-    def __init__(self, field: str, message: str):
-        super().__init__(message)
-        self.field = field
+class SweepError(FmaxInputError):
+    """A sweep request that cannot be expanded into cases; ``field`` names the sweep input."""
 
 
 def _numeric_fields(model: type[BaseModel], prefix: str) -> dict[str, object]:

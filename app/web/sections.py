@@ -25,6 +25,7 @@ from app.schemas.headon import HeadOnRequest
 from app.schemas.numerical import NumericalRequest
 from app.schemas.rules import PolarClassRequest
 from core.constants import MN
+from core.errors import located
 from core.headon.numerical import PressureLaw, c2_study
 from core.headon.system import PhysicalInputError
 from core.rules import POLAR_CLASSES, RULE_REVISION, RULE_VERIFIED, RuleInputError
@@ -85,7 +86,7 @@ def rule_values(req: HeadOnRequest, polar_class: str) -> dict:
         rules = polar_class_loads(PolarClassRequest(ship=req.ship, polar_class=polar_class))
     except (RuleInputError, ValidationError, ArithmeticError, ValueError) as exc:
         log.info("UR I2 loads not available: %s", exc)
-        return {"polar_class": polar_class, "error": str(exc), "rule_revision": RULE_REVISION,
+        return {"polar_class": polar_class, "error": located(exc), "rule_revision": RULE_REVISION,
                 "rule_verified": RULE_VERIFIED}
     return rules
 

@@ -20,6 +20,7 @@ import numpy as np
 from core.constants import BEAM_ROOTS, G, MAX_BENDING_MODES, RHO_ICE, RHO_W
 from core.contact import friction_factors, heave_stiffness_n_m, omega_heave_rad_s
 from core.headon.modes import consistent_mode_shapes, uniform_mode_shape
+from core.errors import PhysicalInputError  # noqa: F401  (re-exported: imported from here by app/)
 
 
 @dataclass(frozen=True)
@@ -61,14 +62,6 @@ class HeadOnParams:
 
 #: Largest non-dimensional ice stiffness accepted (eq 52); the report's studies span 0.05-1.
 MAX_KAPPA = 100.0
-
-
-class PhysicalInputError(ValueError):
-    """A case that the model cannot represent; ``field`` names the input at fault."""
-
-    def __init__(self, field_name: str, message: str):
-        super().__init__(message)
-        self.field = field_name
 
 
 @dataclass(frozen=True)

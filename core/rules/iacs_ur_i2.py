@@ -32,6 +32,8 @@ from typing import Any, Literal
 
 import numpy as np
 
+from core.errors import RuleInputError
+
 __all__ = [
     "RULE_REVISION",
     "RULE_SOURCE",
@@ -86,14 +88,6 @@ def rule_data() -> dict[str, Any]:
 # --------------------------------------------------------------------------------------
 # errors and validation
 # --------------------------------------------------------------------------------------
-class RuleInputError(ValueError):
-    """Input outside the domain of the UR I2 formulas; ``field`` names the offending input."""
-
-    def __init__(self, field: str, message: str):
-        super().__init__(f"{field}: {message}")
-        self.field = field
-
-
 def _finite(field: str, value: Any) -> float:
     try:
         v = float(value)
