@@ -32,9 +32,18 @@ import math
 RHO_W = 1025.0  # sea water density [kg/m^3]
 RHO_ICE = 900.0  # ice density [kg/m^3]
 G = 9.81  # gravitational acceleration [m/s^2]
+
+# Unit factors: a value in the named unit times the factor is SI (``speed_kn * KNOT`` [m/s]).
 KNOT = 1852.0 / 3600.0  # one knot [m/s]
-TONNE = 1000.0  # [kg]
+KM_H = 1000.0 / 3600.0  # one km/h [m/s]
+TONNE = 1000.0  # one tonne [kg]
+KILOTONNE = 1.0e6  # one kt (1000 t) [kg]
+KN = 1.0e3  # kilonewton [N]
 MN = 1.0e6  # meganewton [N]
+KPA = 1.0e3  # kilopascal [Pa]
+MPA = 1.0e6  # megapascal [Pa]
+GPA = 1.0e9  # gigapascal [Pa]
+DEG = math.pi / 180.0  # one degree [rad]
 
 # Free-free uniform beam eigenvalues beta_n L, roots of cos x cosh x = 1 (eqs 22-29).
 # Computed to full precision at import time by bracketed root finding.

@@ -26,6 +26,7 @@ from app.jobs import plots
 from app.jobs.kinds import estimate_dict
 from app.jobs.store import QueueFull
 from app.schemas.shoulder import SHOULDER_EXAMPLE, ShoulderRequest
+from core.errors import located
 from core.rules import POLAR_CLASSES, RULE_REVISION, RULE_VERIFIED, RuleInputError, bow_area_loads
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -111,12 +112,11 @@ def _polar_class(text) -> tuple[str | None, str | None]:
 def rule_glancing(inp: dict, polar_class: str) -> dict:
     """UR I2 bow-area (I2.3.2.1) glancing load for the shoulder case: that ship's displacement and length,
     the impact point's distance aft of the FP (stem at the FP) and its alpha and beta' (from the vertical)."""
-    from core.shoulder.model import _plate, _ship, _floe  # the geometry the 3D run uses
+    from core.shoulder.derived import case_geometry  # the geometry the 3D run uses
 
     req = ShoulderRequest.model_validate(inp)
     case = shoulder_case(req)
-    sd, fd = _ship(case), _floe(case)
-    pg = _plate(case, sd, fd)
+    sd, fd, pg = case_geometry(case)
     x_fp = 0.5 * case.length_m - pg.point_body_m[0]
     alpha = math.degrees(case.waterline_angle_rad)
     beta_p = math.degrees(pg.beta_vertical_rad)
@@ -127,7 +127,7 @@ def rule_glancing(inp: dict, polar_class: str) -> dict:
         ba = bow_area_loads(polar_class, displacement_kt=sd.mass_kg / 1.0e6, length_m=case.length_m,
                             x_from_fp_m=x_fp, waterline_angle_deg=alpha, beta_prime_deg=beta_p)
     except (RuleInputError, ArithmeticError, ValueError) as exc:
-        out["error"] = str(exc)
+        out["error"] = located(exc)
         return out
     out.update(force_mn=ba.force_mn, governing=ba.governing, fa=ba.fa, line_load_mn_m=ba.line_load_mn_m,
                pressure_mpa=ba.pressure_mpa, patch_width_m=ba.patch_width_m, patch_height_m=ba.patch_height_m)
@@ -253,7 +253,7 @@ def _report(job: dict, polar_class: str | None = None) -> dict:
         try:
             ctx["rule"] = rule_glancing(inp, polar_class)
         except (ValueError, ArithmeticError) as exc:  # a stored input that no longer validates: no rule value
-            ctx["rule"] = {"polar_class": polar_class, "error": str(exc), "rule_revision": RULE_REVISION,
+            ctx["rule"] = {"polar_class": polar_class, "error": located(exc), "rule_revision": RULE_REVISION,
                            "rule_verified": RULE_VERIFIED}
     est = res.get("estimate") or {}
     ctx.update(

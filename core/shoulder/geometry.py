@@ -23,6 +23,8 @@ __all__ = [
     "plate_geometry",
     "circular_edge_area_m2",
     "angular_edge_area_m2",
+    "angular_edge_factor",
+    "cross3",
     "rotation_matrix",
 ]
 
@@ -229,17 +231,22 @@ def circular_edge_area_m2(h_l_m, radius_m, sin_beta):
     """Eq 91 (Popov 1969): A = (4/3) h_l sqrt(2 R h_l - h_l^2) / sin(beta_n) [m^2].
 
     h_l [m] is the edge indentation, clipped to [0, R] (beyond R the approximation turns down,
-    which is unphysical; the report: valid while h_l is not of the order of R). Works on arrays.
+    which is unphysical; the report: valid while h_l is not of the order of R); radius_m R [m],
+    sin_beta [-]. Works on arrays. The one implementation of eq 91 (3D right-hand side, 1D estimate).
     """
     h = np.minimum(np.maximum(h_l_m, 0.0), radius_m)
-    return (4.0 / 3.0) * h * np.sqrt(np.maximum(2.0 * radius_m * h - h * h, 0.0)) / sin_beta
+    return (4.0 / 3.0) * h * np.sqrt(np.maximum(2.0 * radius_m * h - h * h, 0.0)) * (1.0 / sin_beta)
 
 
-def angular_edge_area_m2(h_l_m, edge_angle_rad, approach_angle_rad, sin_beta):
-    """Eq 93 (eq 92 for approach angle 0): A = h_l^2 [tan(phi/2+a) + tan(phi/2-a)] / (2 sin beta_n)."""
-    k = 0.5 * (math.tan(0.5 * edge_angle_rad + approach_angle_rad) + math.tan(0.5 * edge_angle_rad - approach_angle_rad))
+def angular_edge_factor(edge_angle_rad, approach_angle_rad):
+    """Eq 93 (eq 92 for approach angle 0) shape factor k = [tan(phi/2 + a) + tan(phi/2 - a)] / 2 [-] (angles [rad])."""
+    return 0.5 * (math.tan(0.5 * edge_angle_rad + approach_angle_rad) + math.tan(0.5 * edge_angle_rad - approach_angle_rad))
+
+
+def angular_edge_area_m2(h_l_m, k_ang, sin_beta):
+    """Eqs 92-93: A = k h_l^2 / sin(beta_n) [m^2]; h_l [m] clipped at 0, k from :func:`angular_edge_factor` [-]."""
     h = np.maximum(h_l_m, 0.0)
-    return h * h * k / sin_beta
+    return h * h * k_ang * (1.0 / sin_beta)
 
 
 def rotation_matrix(phi_rad: float, theta_rad: float, psi_rad: float) -> np.ndarray:

@@ -15,7 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .geometry import angular_edge_area_m2, circular_edge_area_m2, cross3
+from .derived import case_geometry
+from .geometry import angular_edge_area_m2, angular_edge_factor, circular_edge_area_m2, cross3
 
 __all__ = ["PopovResult", "popov_estimate", "normal_speed_m_s"]
 
@@ -41,17 +42,9 @@ class PopovResult:
     time_of_max_s: float | None  # time from first contact to Fmax (see popov_estimate)
 
 
-def _geometry(case):
-    from .model import _floe, _plate, _ship
-
-    sd, fd = _ship(case), _floe(case)
-    pg = _plate(case, sd, fd)
-    return sd, fd, pg
-
-
 def normal_speed_m_s(case) -> float:
     """v_n = v0 n_x: the closing speed along the plate normal (v0 sin a cos b_n) [m/s]."""
-    _, _, pg = _geometry(case)
+    _, _, pg = case_geometry(case)
     return case.speed_m_s * pg.normal_body[0]
 
 
@@ -66,7 +59,7 @@ def popov_estimate(case) -> PopovResult:
     exact for a power-law force F ~ zeta^q; q is taken from the actual law at zeta_m as
     q = zeta_m F(zeta_m) / W(zeta_m) - 1 (for the circular edge at small h_l/R, q = 1.5 (1 - C2)).
     """
-    sd, fd, pg = _geometry(case)
+    sd, fd, pg = case_geometry(case)
     n = np.array(pg.normal_body)
     c0 = np.array(pg.touch_point_m)
     ri = np.array(pg.floe_cg0_m)
@@ -98,18 +91,19 @@ def popov_estimate(case) -> PopovResult:
     R = case.floe_radius_m
     use_pa = case.pressure_c1_pa is not None
     angular = case.edge == "angular"
+    k_ang = angular_edge_factor(case.edge_angle_rad, case.approach_angle_rad)
 
     def force(zeta):
         z = np.asarray(zeta, dtype=float)
         h_l = z / cosb
         if angular:
-            a = angular_edge_area_m2(h_l, case.edge_angle_rad, case.approach_angle_rad, sin_b)
+            a = angular_edge_area_m2(h_l, k_ang, sin_b)
         else:
             a = circular_edge_area_m2(h_l, R, sin_b)
-        if case.thickness_cap:  # strip between the top and bottom chords (see model._rhs)
+        if case.thickness_cap:  # strip between the top and bottom chords (see model.dynamics.rhs)
             h_b = np.maximum(z - case.thickness_m * sin_na, 0.0) / cosb
             if angular:
-                a = a - angular_edge_area_m2(h_b, case.edge_angle_rad, case.approach_angle_rad, sin_b)
+                a = a - angular_edge_area_m2(h_b, k_ang, sin_b)
             else:
                 a = a - circular_edge_area_m2(h_b, R, sin_b)
         if use_pa:
