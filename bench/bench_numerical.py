@@ -4,8 +4,11 @@
 
 M.V. ARCTIC (report Table 2, one bending mode), C1 = 3 MPa, k_ice = 20 GN/m, irreversible crushing.
 Prints: one ram with the adaptive solver (target <= 0.2 s); a vectorised RK4 batch of N rams over
-speed 2-10 kn and C2 0-0.9 (target <= 5 s for 1000 on one core); a loop of single RK4 rams (per run,
+speed 2-10 kn and C2 0-0.9 (target <= 5 ms per ram on one core); a loop of single RK4 rams (per run,
 extrapolated to N) and the batch speed-up. RK4 step: fastest period / 32 (about 4.4 ms).
+For the mixed-C2 batch it also times, in the same run, the batch with the previous contact solve
+(``--no-cold`` skips it): every stage's F_load by the bracketed Newton on F from the series start,
+instead of the Newton on the crushed depth warm-started from the previous stage.
 """
 
 from __future__ import annotations
@@ -35,6 +38,7 @@ def main() -> None:
     ap = argparse.ArgumentParser()
     ap.add_argument("--batch", type=int, default=1000)
     ap.add_argument("--loop", type=int, default=10)
+    ap.add_argument("--no-cold", action="store_true", help="skip the batch with the previous (cold) contact solve")
     args = ap.parse_args()
     law = PressureLaw(c1_pa=3.0e6, c2=0.5)
     p = HeadOnParams(**ARCTIC)
@@ -62,8 +66,34 @@ def main() -> None:
             simulate_ram_batch(HeadOnParams(**{**ARCTIC, "speed_m_s": speeds[i]}), PressureLaw(c1_pa=3.0e6, c2=float(c2[i])), dt_s=dt)
         el_l = (time.perf_counter() - t0) / nl
         print(f"RK4 batch of {nb} ({label}): {el_b:.2f} s = {1e3 * el_b / nb:.2f} ms per ram, {b.n_steps} steps "
-              f"(target <= 5 s); loop of single RK4 rams: {el_l:.3f} s per ram -> {el_l * nb:.1f} s extrapolated; "
-              f"batch speed-up {el_l * nb / el_b:.0f}x; all finished: {bool(np.all(b.finished))}")
+              f"(target <= 5 ms per ram); loop of single RK4 rams: {1e3 * el_l:.1f} ms per ram -> {el_l * nb:.1f} s "
+              f"extrapolated; batch / loop time per ram {el_b / nb / el_l:.3f} (speed-up {el_l * nb / el_b:.0f}x); "
+              f"all finished: {bool(np.all(b.finished))}")
+        if label.startswith("C2 in") and not args.no_cold:
+            cold = _cold_contact()
+            try:
+                t0 = time.perf_counter()
+                bc = simulate_ram_batch(params, PressureLaw(c1_pa=3.0e6, c2=c2), dt_s=dt)
+                el_c = time.perf_counter() - t0
+            finally:
+                cold()
+            dev = float(np.max(np.abs(bc.fmax_n / b.fmax_n - 1.0)))
+            print(f"  mixed C2, previous (cold) contact solve: {1e3 * el_c / nb:.2f} ms per ram -> now {1e3 * el_b / nb:.2f} "
+                  f"ms per ram ({el_c / el_b:.2f}x faster); max |dFmax|/Fmax between the two {dev:.1e}")
+
+
+def _cold_contact():
+    """Swap the RK4 stage solve for the previous one (load_force_n from the series start); returns the undo."""
+    from core.headon.numerical import contact, rk4
+
+    warm = rk4.load_force_warm_n
+
+    def cold(delta, a, n, k, _e_prev):
+        f = contact.load_force_n(delta, a, n, k)
+        return f, f / k
+
+    rk4.load_force_warm_n = cold
+    return lambda: setattr(rk4, "load_force_warm_n", warm)
 
 
 if __name__ == "__main__":

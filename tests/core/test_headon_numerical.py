@@ -22,7 +22,7 @@ from core.headon.numerical import (
     simulate_ram,
     simulate_ram_batch,
 )
-from core.headon.numerical_contact import load_force_n
+from core.headon.numerical.contact import load_force_n
 from core.headon.system import FloeParams, PhysicalInputError
 from tests.conftest import arctic
 

@@ -12,7 +12,7 @@ u = 2 k delta / (k + sqrt(k^2 + 4 a k delta)). Otherwise the split is solved for
 
 psi is monotone; the root lies in [min(k delta/2, a (delta/2)^n), min(k delta, a delta^n)] (one of
 the two terms of psi carries at least half of k delta), which brackets a safeguarded Newton started
-from the small-elastic-part series solution (2-4 iterations in practice). Vectorised over arrays; a scalar twin serves the adaptive solver.
+from the small-elastic-part series solution (2-4 iterations in practice). Vectorised over arrays; a scalar twin serves the adaptive solver.\nThe batched RK4 uses :func:`load_force_warm_n` (Newton on the crushed depth u from the previous stage).
 
 Irreversible crushing (THEORY section 6): with D the largest indentation so far and u_p = u(D) the
 crushed depth, F = 0 for delta <= u_p, else min(k_ice (delta - u_p), F_load(delta)).
@@ -26,6 +26,8 @@ import numpy as np
 
 NEWTON_MAX_ITER = 60
 NEWTON_RTOL = 1e-12  # on the Newton step; quadratic convergence leaves ~1e-24 relative error
+U_NEWTON_MAX_ITER = 12  # warm-started Newton on the crushed depth u, before the fallback on F
+U_NEWTON_RTOL = 1e-15  # on the predicted error in u after the last step (F = a u^n exact to rounding)
 
 
 def load_force_n(delta_m, a, n, k_ice_n_m):
@@ -78,6 +80,70 @@ def _newton_force(d, a, n, k):
             if np.all(done):
                 break
     return f
+
+
+def load_force_warm_n(delta_m, a, n, k_ice_n_m, elastic_prev_m):
+    """F_load(delta) [N] (eqs 5, 65) by Newton on the crushed depth u, warm-started; also F / k_ice [m].
+
+    The root of g(u) = a u^n + k u - k delta (then F = a u^n), the same as :func:`load_force_n` to
+    rounding, started from u0 = delta - e_prev with e_prev = F_prev / k_ice [m] the elastic part of a
+    nearby solution (the previous RK4 stage of the same case; <= 0: none, the series start of
+    :func:`load_force_n` is used). Ice k_ice is far stiffer than the crushing, so g is nearly linear
+    (g' = n a u^(n-1) + k ~ k) and one Newton step usually suffices: iteration stops once the
+    predicted error |g''| / (2 g') step^2 is below U_NEWTON_RTOL u. Bracket [0, delta] with bisection;
+    elements not converged within U_NEWTON_MAX_ITER (stiff crushing, u << delta) fall back to the
+    bracketed Newton on F. Exponents 1 and 2 take the closed forms of :func:`load_force_n` (bit for bit).
+    Each element depends on its own inputs only (converged elements are frozen).
+    """
+    args = [np.asarray(x, dtype=float) for x in (delta_m, a, n, k_ice_n_m, elastic_prev_m)]
+    if any(x.shape != args[0].shape for x in args[1:]):
+        args = np.broadcast_arrays(*args)
+    d, a, n, k, e0 = args
+    pos = d > 0.0
+    d = np.where(pos, d, 1.0)  # placeholder, masked at the end
+    with np.errstate(all="ignore"):
+        u = d - e0
+        cold = pos & ~((e0 > 0.0) & (u > 0.0) & (u < d))
+        if np.any(cold):
+            crush = a * d**n
+            u = np.where(cold, d - crush / (k + n * crush / d), u)  # F0 / k of the series start
+            u = np.where((u > 0.0) & (u <= d), u, 0.5 * d)
+        lo = np.zeros(d.shape)
+        hi = d.copy()
+        nm1 = n - 1.0
+        c_err = np.abs(nm1) / (2.0 * U_NEWTON_RTOL)
+        na = n * a
+        lin = n == 1.0
+        quad = n == 2.0
+        done = ~pos | lin | quad  # closed forms below, exactly as load_force_n
+        for _ in range(U_NEWTON_MAX_ITER):
+            p = u**nm1
+            g = a * p * u + k * (u - d)
+            nap = na * p  # F'(u)
+            dg = nap + k
+            lo = np.where(g < 0.0, u, lo)
+            hi = np.where(g > 0.0, u, hi)
+            step = g / dg
+            u_new = u - step
+            inside = (u_new >= lo) & (u_new <= hi) & (u_new > 0.0)  # NaN fails the comparisons
+            u_new = np.where(inside, u_new, 0.5 * (lo + hi))
+            # predicted error after this step |g''| / (2 g') step^2, g'' = (n - 1) F'(u) / u
+            small = inside & (c_err * nap * step * step <= dg * u * u) | (g == 0.0)
+            u = np.where(done, u, u_new)
+            done |= small
+            if np.all(done):
+                break
+        f = a * u**n
+        if not np.all(done):
+            bad = ~done
+            f[bad] = _newton_force(d[bad], a[bad], n[bad], k[bad])
+        if np.any(lin):
+            f = np.where(lin, a * k * d / (a + k), f)  # eq 38: F = keq delta
+        if np.any(quad):
+            u2 = 2.0 * k * d / (k + np.sqrt(k * k + 4.0 * a * k * d))
+            f = np.where(quad, a * u2 * u2, f)
+    f = np.where(pos, f, 0.0)
+    return f, f / k
 
 
 def load_force_scalar_n(delta_m: float, a: float, n: float, k_ice_n_m: float) -> float:

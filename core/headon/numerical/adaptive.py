@@ -1,0 +1,183 @@
+"""Adaptive solver of one numerical ram: scipy DOP853 restarted at every change of contact regime [SI]."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from .contact import load_force_scalar_n
+from .history import history_dict
+from .limits import MAX_SEGMENTS, NumericalRamError
+
+__all__ = ["AdaptiveEvaluator", "simulate_adaptive"]
+
+
+class AdaptiveEvaluator:
+    """Piecewise dense output of the adaptive run: segments (t0, t1, sol, regime, D, u_p)."""
+
+    def __init__(self, dof, a, expo, k, crushing, segments):
+        self.dof, self.a, self.expo, self.k, self.crushing, self.segments = dof, a, expo, k, crushing, segments
+        self.g_mu1 = float(dof.g_mu1[0])
+
+    def history(self, t):
+        kk = len(self.dof.labels)
+        ends = np.array([s[1] for s in self.segments])
+        idx = np.minimum(np.searchsorted(ends, t, side="left"), len(self.segments) - 1)
+        y = np.empty((2 * kk, t.size))
+        dmax = np.empty(t.size)
+        up = np.empty(t.size)
+        regime = np.empty(t.size, dtype=object)
+        for j in np.unique(idx):
+            sel = idx == j
+            t0, t1, sol, reg, d_max, u_p = self.segments[j]
+            y[:, sel] = sol(np.clip(t[sel], t0, t1))
+            dmax[sel], up[sel] = d_max, u_p
+            regime[sel] = reg
+        q, qd = y[:kk].T, y[kk:].T
+        return history_dict(self.dof, q, qd, t, dmax, up, self.a, self.expo, self.k, self.crushing,
+                             regime=regime)
+
+
+def simulate_adaptive(dof, a, expo, k, crushing, t_cap, rtol, t_fast, delta_ref, max_steps=None):
+    """One ram by DOP853 with events (maxima of delta, loss of contact, reload) [SI].
+
+    Returns (evaluator, max indentation [m], its time [s], contact end [s], contacts, steps)."""
+    kk = len(dof.labels)
+    evals = [0]
+    max_evals = None if max_steps is None else 12 * int(max_steps)  # DOP853: 12 evaluations per step
+    omega2, gain, s = dof.omega2[0].copy(), dof.gain[0].copy(), dof.s[0].copy()
+    a, expo, k = float(a), float(expo), float(k)
+    sin_b = float(s[dof.surge])
+
+    def closing_velocity(y):
+        vrel = y[kk + dof.surge]
+        if dof.floe_surge is not None:
+            vrel = vrel - y[kk + dof.floe_surge]
+        return sin_b * vrel
+
+    def make_rhs(regime, u_p):
+        if regime == "load":
+            def force(d):  # odd continuation keeps the law smooth across delta = 0 inside a step
+                return load_force_scalar_n(d, a, expo, k) if d >= 0 else -load_force_scalar_n(-d, a, expo, k)
+        elif regime == "elastic":
+            def force(d):
+                return k * (d - u_p)
+        else:
+            force = None
+
+        def rhs(t, y):
+            evals[0] += 1
+            if max_evals is not None and evals[0] > max_evals:
+                raise NumericalRamError(
+                    "body", f"the ram needs more than {max_steps:,} adaptive steps (reached t = {t:.4g} s of a "
+                    f"cap of {t_cap:.4g} s): too stiff for a synchronous request; run it as a job")
+            q = y[:kk]
+            acc = -omega2 * q
+            if force is not None:
+                acc = acc + gain * force(float(s @ q))
+            return np.concatenate((y[kk:], acc))
+
+        return rhs
+
+    def ev_delta_rate(t, y):
+        return float(s @ y[kk:])
+
+    def make_level(level):
+        def ev(t, y):
+            return float(s @ y[:kk]) - level
+        return ev
+
+    scale_q = delta_ref / np.maximum(np.abs(s), 1e-300)
+    scale_v = scale_q * (2.0 * np.pi / t_fast)
+    atol = rtol * np.concatenate((scale_q, scale_v)) * 1e-2
+    max_step = 0.25 * t_fast
+    t_tiny = 1e-9 * t_fast
+    t_skip = 1e-4 * t_fast
+
+    y = np.concatenate((np.zeros(kk), dof.v0[0]))
+    t0 = 0.0
+    regime = "load"
+    d_max, t_dmax, u_p = 0.0, 0.0, 0.0
+    n_contacts = 1
+    segments = []
+    n_steps = 0
+    for _ in range(MAX_SEGMENTS):
+        rhs = make_rhs(regime, u_p)
+        if regime == "load":
+            ev_max = ev_delta_rate
+            ev_max.direction = -1.0
+            ev_max.terminal = crushing == "irreversible"
+            ev_loss = make_level(0.0)  # only reached in two-way crushing
+            ev_loss.direction, ev_loss.terminal = -1.0, True
+            events = [ev_max, ev_loss]
+        elif regime == "elastic":
+            ev_loss = make_level(u_p)
+            ev_loss.direction, ev_loss.terminal = -1.0, True
+            # reload at delta = D (+ a 1e-12 relative guard: after a restart at a maximum delta may still
+            # creep up by rounding, which must not re-trigger at t0; the force error is k_ice * eps)
+            ev_reload = make_level(d_max + 1e-12 * max(d_max, delta_ref))
+            ev_reload.direction, ev_reload.terminal = 1.0, True
+            events = [ev_loss, ev_reload]
+        else:
+            ev_touch = make_level(u_p)
+            ev_touch.direction, ev_touch.terminal = 1.0, True
+            events = [ev_touch]
+        sol = solve_ivp(rhs, (t0, t_cap), y, method="DOP853", rtol=rtol, atol=atol, max_step=max_step,
+                        dense_output=True, events=events)
+        if sol.status == 1 and float(sol.t[-1]) - t0 <= t_tiny:
+            # an event at the restart point itself (grazing: delta touches u_p or D with zero rate). Step
+            # over it in the same regime without events, then classify the state (F is ~0 or continuous).
+            sol = solve_ivp(rhs, (t0, min(t0 + t_skip, t_cap)), y, method="DOP853", rtol=rtol, atol=atol,
+                            max_step=max_step, dense_output=True)
+            grazing = True
+        else:
+            grazing = False
+        n_steps += len(sol.t) - 1
+        t1 = float(sol.t[-1])
+        segments.append((t0, t1, sol.sol, regime, d_max, u_p))
+        if regime == "load" and not grazing:
+            for ty, yy in zip(sol.t_events[0], sol.y_events[0]):  # maxima of delta
+                dm = float(s @ yy[:kk])
+                if dm > d_max:
+                    d_max, t_dmax = dm, float(ty)
+        if sol.status == 0 and t1 >= t_cap:
+            raise NumericalRamError(
+                "max_time_s", f"the ram did not end within the simulated-time cap of {t_cap:.4g} s "
+                f"({n_contacts} contacts so far); raise max_time_s or check the case")
+        if sol.status < 0:
+            raise NumericalRamError("solver", f"the adaptive solver failed: {sol.message}")
+        y = sol.y[:, -1].copy()
+        t0 = t1
+        was_contact = regime != "free"
+        if grazing:
+            d_now, r_now = float(s @ y[:kk]), float(s @ y[kk:])
+            if regime == "load" and d_now > d_max:
+                d_max, t_dmax = d_now, t1
+            if crushing == "irreversible":
+                if d_now <= u_p:
+                    new = "free"
+                elif d_now >= d_max and r_now > 0.0:
+                    new = "load"
+                else:
+                    d_max = max(d_max, d_now)
+                    u_p = d_max - load_force_scalar_n(d_max, a, expo, k) / k
+                    new = "elastic"
+            else:
+                new = "free" if d_now <= 0.0 else "load"
+        elif regime == "load":
+            if crushing == "irreversible":  # maximum of delta: unload elastically from D
+                d_max = max(d_max, float(s @ y[:kk]))
+                u_p = d_max - load_force_scalar_n(d_max, a, expo, k) / k
+                new = "elastic"
+            else:
+                new = "free"
+        elif regime == "elastic":
+            new = "free" if len(sol.t_events[0]) > 0 else "load"
+        else:
+            new = "elastic" if crushing == "irreversible" else "load"
+        if not was_contact and new != "free":
+            n_contacts += 1
+        if was_contact and new == "free" and closing_velocity(y) <= 0.0:  # loss of contact ends the ram
+            return AdaptiveEvaluator(dof, a, expo, k, crushing, segments), d_max, t_dmax, t1, n_contacts, n_steps
+        regime = new
+    raise NumericalRamError("max_time_s", f"more than {MAX_SEGMENTS} contact segments: the ram chatters")
