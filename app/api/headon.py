@@ -19,9 +19,8 @@ from app.schemas.headon import (
     HeadOnResult,
 )
 from core.constants import MN, TONNE
-from core.contact import crushing_coefficient
 from core.headon.analytical import solve_headon
-from core.headon.energy import c2_correction_factor, energy_fmax_n, normal_kinetic_energy_j
+from core.headon.energy import c2_correction_factor, energy_fmax_n, max_crush_depth_m, normal_kinetic_energy_j
 
 router = APIRouter(prefix="/api/v1", tags=["head-on"])
 
@@ -54,8 +53,7 @@ def c2_correction(req: C2CorrectionRequest) -> dict:
     c1 = req.pressure_c1_mpa * MN
     t_n = float(normal_kinetic_energy_j(ship.displacement_t * TONNE, ship.added_mass_surge, speed_m_s(req), beta))
     f = float(energy_fmax_n(c1, req.pressure_exponent_c2, alpha, beta, t_n))
-    e = 3.0 - 2.0 * req.pressure_exponent_c2
-    u_max = (e * t_n / float(crushing_coefficient(c1, req.pressure_exponent_c2, alpha, beta))) ** (1.0 / e)  # eq 68
+    u_max = float(max_crush_depth_m(c1, req.pressure_exponent_c2, alpha, beta, t_n))  # eq 68
     return ensure_finite({
         "factor": float(c2_correction_factor(c1, req.pressure_exponent_c2, alpha, beta, t_n)),
         "energy_fmax_normal_mn": f / MN,
@@ -77,7 +75,7 @@ def sweep(settings: SettingsDep, req: HeadOnSweepRequest = Body(openapi_examples
         "shape": [a.size for a in axes],
         "fmax_normal_mn": (r["fmax_n"] / MN).tolist(), "fmax_vertical_mn": (r["fmax_vertical_n"] / MN).tolist(),
         "time_of_max_s": r["time_of_max_s"].tolist(), "contact_duration_s": r["contact_end_s"].tolist(),
-        "kappa": r["kappa"].tolist(), "rule_fmax_normal_mn": (r["rule_fmax_n"] / MN).tolist(),
+        "kappa": r["kappa"].tolist(), "rule_fmax_normal_mn": (r["one_line_fmax_n"] / MN).tolist(),
         "c2_factor": r["c2_factor"].tolist(), "c2_corrected_fmax_normal_mn": (r["c2_corrected_fmax_n"] / MN).tolist(),
         "provenance": provenance(req, "vectorised analytical residue solution, TP 12734E eqs 39-42, 61, 70"),
     }
