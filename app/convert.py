@@ -12,7 +12,7 @@ import numpy as np
 from app import __version__
 from app.schemas.common import Provenance
 from app.schemas.headon import HeadOnRequest, ShipSpec
-from core.constants import KNOT, MN, TONNE
+from core.constants import KNOT, MN, RHO_W, TONNE
 from core.contact import equivalent_stiffness_n_m, keq_from_kappa
 from core.headon.analytical import CrushingLaw, HeadOnSolution
 from core.headon.system import FloeParams, HeadOnParams, lambda_from_frequency, lambda_from_inertia
@@ -154,7 +154,7 @@ def headon_result(req: HeadOnRequest, sol: HeadOnSolution) -> dict:
         )
     if "floe_edge_heave_m" in h:
         f = req.ice.floe
-        freeboard = f.thickness_m * (1.0 - f.density_kg_m3 / 1025.0)
+        freeboard = f.thickness_m * (1.0 - f.density_kg_m3 / RHO_W)
         if float(np.max(h["floe_edge_heave_m"])) > freeboard:
             warnings.append(
                 "the floe edge is pushed down by more than its freeboard: the bow would start to ride over "
@@ -172,8 +172,8 @@ def headon_result(req: HeadOnRequest, sol: HeadOnSolution) -> dict:
         "bending_modes": sol.params.bending_modes,
         "modes": modes,
         "rule_formula": {
-            "fmax_normal_mn": sol.rule_fmax_n / MN, "deviation_percent": sol.rule_deviation_percent,
-            "in_validity_range": sol.rule_in_validity_range,
+            "fmax_normal_mn": sol.one_line_fmax_n / MN, "deviation_percent": sol.one_line_deviation_percent,
+            "in_validity_range": sol.one_line_in_validity_range,
         },
         "c2_correction": {
             "factor": sol.c2_factor, "fmax_normal_mn": sol.c2_corrected_fmax_n / MN,

@@ -54,7 +54,7 @@ def heave_stiffness_n_m(waterplane_area_m2):
 
 
 def kappa_from_keq(keq_n_m, waterplane_area_m2):
-    """Non-dimensional ice strength kappa = keq / (rho_w g Awp) [-] (eq 52)."""
+    """Non-dimensional ice stiffness kappa = keq / (rho_w g Awp) [-] (eq 52); keq [N/m], Awp [m^2]."""
     return keq_n_m / heave_stiffness_n_m(waterplane_area_m2)
 
 

@@ -11,6 +11,7 @@ from typing import Annotated, Literal
 from pydantic import Field, model_validator
 
 from app.schemas.common import Out, Provenance, Strict
+from core.constants import RHO_W, TONNE
 
 Positive = Annotated[float, Field(gt=0)]
 
@@ -67,7 +68,7 @@ class ShipSpec(Strict):
                 f"waterplane_area_m2 / length_m^2 = {area_ratio:.3g} is outside 0.02-0.5: no ship hull has this "
                 "waterplane for its length (a beam above L/2 or below about L/50)"
             )
-        mean_draught_m = self.displacement_t * 1000.0 / (1025.0 * self.waterplane_area_m2)
+        mean_draught_m = self.displacement_t * TONNE / (RHO_W * self.waterplane_area_m2)
         if not 0.01 * self.length_m <= mean_draught_m <= 0.3 * self.length_m:
             raise ValueError(
                 f"displacement_t / (rho_w waterplane_area_m2) gives a mean draught of {mean_draught_m:.3g} m, outside "
@@ -90,7 +91,7 @@ class FloeSpec(Strict):
 
     diameter_m: float = Field(ge=0.5, le=1e5, description="floe diameter D [m]")
     thickness_m: float = Field(ge=0.05, le=50, description="floe thickness H [m]")
-    density_kg_m3: float = Field(900.0, ge=700, lt=1025, description="ice density [kg/m3] (must float)")
+    density_kg_m3: float = Field(900.0, ge=700, lt=RHO_W, description="ice density [kg/m3] (must float)")
     added_mass_surge: float | None = Field(None, ge=0, le=2)
     added_mass_heave: float | None = Field(None, ge=0, le=5)
     edge_term_sign: Literal["printed", "derived"] = Field(
@@ -111,7 +112,7 @@ class IceSpec(Strict):
     """Ice: exactly one of equivalent_stiffness_mn_m, kappa, pressure_c1_mpa (THEORY section 1)."""
 
     equivalent_stiffness_mn_m: float | None = Field(None, ge=1e-3, le=1e5, description="keq [MN/m]")
-    kappa: float | None = Field(None, ge=1e-4, le=100, description="non-dimensional ice strength (eq 52) [-]")
+    kappa: float | None = Field(None, ge=1e-4, le=100, description="non-dimensional ice stiffness (eq 52) [-]")
     pressure_c1_mpa: float | None = Field(None, ge=1e-3, le=100, description="C1 of p = C1 A^-C2 [MPa]")
     pressure_exponent_c2: float = Field(0.5, ge=0, lt=1, description="C2 of p = C1 A^-C2 [-]")
     elastic_stiffness_mn_m: float = Field(20000.0, ge=1.0, le=1e7, description="k_ice in series with crushing [MN/m]")

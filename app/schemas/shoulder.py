@@ -10,6 +10,7 @@ from typing import Literal
 from pydantic import Field, model_validator
 
 from app.schemas.common import Out, Provenance, Strict
+from core.constants import RHO_W
 
 
 class ShoulderShip(Strict):
@@ -33,7 +34,7 @@ class ShoulderShip(Strict):
 class ShoulderIce(Strict):
     floe_radius_m: float = Field(gt=0.5, le=10000, description="floe radius R [m]")
     thickness_m: float = Field(gt=0.05, le=30, description="floe thickness h [m]")
-    density_kg_m3: float = Field(900.0, ge=700, lt=1025, description="ice density [kg/m3]")
+    density_kg_m3: float = Field(900.0, ge=700, lt=RHO_W, description="ice density [kg/m3]")
     crushing_pressure_kpa: float | None = Field(None, ge=1.0, le=1e5, description="constant crushing pressure p_cr [kPa]")
     pressure_c1_mpa: float | None = Field(None, ge=1e-3, le=100, description="C1 of p = C1 A^-C2 [MPa] (instead of p_cr)")
     pressure_exponent_c2: float = Field(0.0, ge=0, lt=1, description="C2 of p = C1 A^-C2 [-]")

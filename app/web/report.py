@@ -23,6 +23,7 @@ from app.schemas.headon import HeadOnRequest
 from app.web.forms import CHOICE_FIELDS, CHOICE_UNITS, GROUPS, form_values, share_query
 from app.web.plots import Panel, Series, panels_svg
 from app.web.sections import rule_sign
+from core.constants import G, RHO_W
 
 #: (key, label, symbol, unit, getter) of the results table; ``key`` is what extra columns refer to
 RESULT_ROWS = (
@@ -33,7 +34,7 @@ RESULT_ROWS = (
      lambda r: r["rule_formula"]["deviation_percent"]),
     ("c2_factor", "Pressure-area correction factor", "r(C2) (eq 70)", "–", lambda r: r["c2_correction"]["factor"]),
     ("c2_fmax_normal_mn", "C2-corrected normal force", "r(C2) F_n,max", "MN", lambda r: r["c2_correction"]["fmax_normal_mn"]),
-    ("kappa", "Non-dimensional ice strength", "κ (eq 52)", "–", lambda r: r["kappa"]),
+    ("kappa", "Non-dimensional ice stiffness", "κ (eq 52)", "–", lambda r: r["kappa"]),
     ("equivalent_stiffness_mn_m", "Equivalent ice stiffness", "keq", "MN/m", lambda r: r["equivalent_stiffness_mn_m"]),
     ("hull_stiffness_lambda", "Non-dimensional hull stiffness", "λ (eq 29)", "–", lambda r: r["hull_stiffness_lambda"]),
     ("principal_frequency_rad_s", "Principal frequency", "Ω (eq 53)", "rad/s", lambda r: r["principal_frequency_rad_s"]),
@@ -177,7 +178,7 @@ def _methods(req: HeadOnRequest, result: dict) -> dict:
     assumptions = [
         "Linear, two-way contact (the analytical model): the solution is valid while F_n > 0.",
         "Ship CG amidships, contact point at x_c = L/2; all initial displacements zero, surge speed v at t = 0.",
-        f"Constants: ρ_w = 1025 kg/m³, g = 9.81 m/s², 1 kn = 1852/3600 m/s.",
+        f"Constants: ρ_w = {RHO_W:g} kg/m³, g = {G:g} m/s², 1 kn = 1852/3600 m/s.",
     ]
     if ice.pressure_exponent_c2 != 0.5:
         assumptions.append("C2 ≠ 0.5: the time histories and envelopes are those of the linear (C2 = 0.5) law; only the "

@@ -62,7 +62,7 @@ class SweepParam:
 
 SWEEP_PARAMS: tuple[SweepParam, ...] = (
     SweepParam("speed_kn", "ram speed v", "speed_kn", "kn", "1", "10", "19"),
-    SweepParam("kappa", "non-dimensional ice strength κ (eq 52)", "ice.kappa", "–", "0.05", "1.5", "30"),
+    SweepParam("kappa", "non-dimensional ice stiffness κ (eq 52)", "ice.kappa", "–", "0.05", "1.5", "30"),
     SweepParam("stem_angle_deg", "stem angle β", "ship.stem_angle_deg", "deg", "15", "60", "19"),
     SweepParam("waterline_angle_deg", "half entrance angle α", "ship.waterline_angle_deg", "deg", "15", "60", "19"),
     SweepParam("friction", "friction μ", "ice.friction", "–", "0", "0.3", "16"),

@@ -1,7 +1,7 @@
 """End-to-end analytical head-on solution (THEORY.md sections 2-5).
 
 ``solve_headon`` is the single-case driver used by the API: oscillator system, roots and residues,
-Fmax, time histories, hull girder envelopes, the eq 61 rule value and the eq 70 C2 correction.
+Fmax, time histories, hull girder envelopes, the eq 61 one-line-formula value and the eq 70 C2 correction.
 ``fmax_batch`` is the vectorised path over many cases of one structure (sweeps, benchmarks).
 """
 
@@ -24,7 +24,7 @@ from core.headon.girder import (
     make_distribution,
 )
 from core.headon.modal import ModalSolution, PeakResult, find_peak, solve_modal
-from core.headon.rule import in_validity_range, rule_fmax_n
+from core.headon.one_line import in_validity_range, one_line_fmax_n
 from core.headon.system import HeadOnParams, OscillatorSystem, PhysicalInputError, build_system
 
 #: Time-grid density for envelopes and histories: points per shortest period (THEORY section 3).
@@ -52,9 +52,9 @@ class HeadOnSolution:
     girder: GirderAmplitudes
     envelope: GirderEnvelope
     envelope_times_s: np.ndarray
-    rule_fmax_n: float
-    rule_deviation_percent: float
-    rule_in_validity_range: bool
+    one_line_fmax_n: float
+    one_line_deviation_percent: float
+    one_line_in_validity_range: bool
     c2_factor: float
     c2_corrected_fmax_n: float
     c2_law_exponent: float | None
@@ -162,7 +162,7 @@ def solve_headon(
     v = _scalar(params.speed_m_s)
     kappa = float(system.kappa[0])
     fmax = float(peak.fmax_n[0])
-    rule = float(rule_fmax_n(kappa, beta, mass, awp, v))
+    one_line = float(one_line_fmax_n(kappa, beta, mass, awp, v))
     linear = crushing.c1_pa is None or abs(crushing.c2 - 0.5) < 1e-12
     in_range = bool(in_validity_range(kappa, beta, infinite_ice=params.floe is None, linear_crushing=linear))
     warnings = []
@@ -180,8 +180,8 @@ def solve_headon(
             )
     return HeadOnSolution(
         params=params, system=system, modal=modal, peak=peak, distribution=dist, girder=amps, envelope=env,
-        envelope_times_s=t_env, rule_fmax_n=rule, rule_deviation_percent=100.0 * (rule - fmax) / fmax,
-        rule_in_validity_range=in_range, c2_factor=factor, c2_corrected_fmax_n=fmax * factor,
+        envelope_times_s=t_env, one_line_fmax_n=one_line, one_line_deviation_percent=100.0 * (one_line - fmax) / fmax,
+        one_line_in_validity_range=in_range, c2_factor=factor, c2_corrected_fmax_n=fmax * factor,
         c2_law_exponent=None if crushing.c1_pa is None else crushing.c2,
         energy_fmax_n=e_f, energy_fmax_c2_05_n=e_05,
         distribution_properties=distribution_properties(dist, length), warnings=tuple(warnings),

@@ -65,7 +65,7 @@ def ship_derived(
 ) -> ShipDerived:
     """Ship mass, inertia, restoring and drag terms (eqs 71-79, Morrish KB).
 
-    C_wp defaults to (1 + 2 C_b)/3 [G]; KG defaults to (KB + T)/2 (the report's rule).
+    C_wp defaults to (1 + 2 C_b)/3 [G]; KG defaults to (KB + T)/2 (the report's assumption).
     I_phi = m (0.25 B)^2, I_theta = I_psi = m (0.25 L)^2 (eqs 72-74, reading [T?]).
     """
     L, B, T, cb = length_m, beam_m, draught_m, block_coefficient

@@ -10,7 +10,7 @@ import numpy as np
 
 from core.headon.analytical import CrushingLaw, fmax_batch
 from core.headon.energy import c2_correction_factor, normal_kinetic_energy_j
-from core.headon.rule import rule_fmax_n
+from core.headon.one_line import one_line_fmax_n
 from core.headon.system import HeadOnParams
 
 
@@ -18,7 +18,7 @@ def headon_sweep(params: HeadOnParams, *, crushing: CrushingLaw | None = None, m
                  table=None) -> dict[str, np.ndarray]:
     """Fmax and its companions for every case of ``params`` (array fields), SI units.
 
-    Returns arrays (n,): fmax_n, fmax_vertical_n, time_of_max_s, contact_end_s, kappa, rule_fmax_n,
+    Returns arrays (n,): fmax_n, fmax_vertical_n, time_of_max_s, contact_end_s, kappa, one_line_fmax_n,
     c2_factor, c2_corrected_fmax_n; and (n, J) arrays frequency_hz, amplitude_report (eq 60), residue.
     """
     system, modal, peak = fmax_batch(params, mass_distribution=mass_distribution, table=table)
@@ -45,7 +45,7 @@ def headon_sweep(params: HeadOnParams, *, crushing: CrushingLaw | None = None, m
         "time_of_max_s": b(peak.time_of_max_s),
         "contact_end_s": b(peak.contact_end_s),
         "kappa": b(system.kappa),
-        "rule_fmax_n": b(rule_fmax_n(system.kappa, b(params.stem_angle_rad), b(params.mass_kg), b(params.waterplane_area_m2), b(params.speed_m_s))),
+        "one_line_fmax_n": b(one_line_fmax_n(system.kappa, b(params.stem_angle_rad), b(params.mass_kg), b(params.waterplane_area_m2), b(params.speed_m_s))),
         "c2_factor": factor,
         "c2_corrected_fmax_n": fmax * factor,
         "frequency_hz": take(modal.omega_j) / (2.0 * np.pi),

@@ -49,8 +49,8 @@ def test_arctic_frequencies_fig6_qualitative():
 def test_arctic_rule_formula_eq61_close_at_kappa_0_2():
     """Section 3.5: eq 61 and the exact solution agree within a few % at the ARCTIC case (THEORY: -0.7 %)."""
     sol = solve_headon(arctic(kappa=0.2), mass_distribution="uniform")
-    assert sol.rule_in_validity_range
-    assert sol.rule_deviation_percent == pytest.approx(-0.7, abs=0.3)
+    assert sol.one_line_in_validity_range
+    assert sol.one_line_deviation_percent == pytest.approx(-0.7, abs=0.3)
 
 
 def test_rule_formula_eq61_exceeds_claimed_4_percent_at_beta_20_kappa_1():
@@ -59,7 +59,7 @@ def test_rule_formula_eq61_exceeds_claimed_4_percent_at_beta_20_kappa_1():
     This documents the disagreement; the exact model is never tuned to the claim.
     """
     sol = solve_headon(arctic(kappa=1.0, stem_angle_rad=np.radians(20.0)), mass_distribution="uniform")
-    assert 10.0 < sol.rule_deviation_percent < 25.0
+    assert 10.0 < sol.one_line_deviation_percent < 25.0
 
 
 def test_geosim_exponents_fig21():

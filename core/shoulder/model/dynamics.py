@@ -183,19 +183,19 @@ def rhs(Y: np.ndarray, p: dict, aux: bool = False):
     dY[2] = yd
     dY[3] = (fsy - drag_y) * p["inv_my"]
     dY[4] = zd
-    dY[5] = (fsz - p["kz"] * zs) * p["inv_mz"]
+    dY[5] = (fsz - p["k_heave"] * zs) * p["inv_mz"]
     dY[6] = phd
-    dY[7] = (mx - p["kphi"] * ph) * p["inv_ix"]
+    dY[7] = (mx - p["k_roll"] * ph) * p["inv_ix"]
     dY[8] = thd
-    dY[9] = (my - p["ktheta"] * th) * p["inv_iy"]
+    dY[9] = (my - p["k_pitch"] * th) * p["inv_iy"]
     dY[10] = psd
     dY[11] = (mz - drag_psi) * p["inv_iz"]
     dY[12] = ud
     dY[13] = (f_u - drag_u) * p["inv_mu"]  # eq 80
     dY[14] = wd
-    dY[15] = (f_w - p["kw"] * w) * p["inv_mw"]  # eq 81
+    dY[15] = (f_w - p["k_floe_heave"] * w) * p["inv_mw"]  # eq 81
     dY[16] = Phd
-    dY[17] = (m_Phi - p["kPhi"] * Ph) * p["inv_iphi"]  # eq 82
+    dY[17] = (m_Phi - p["k_floe_pitch"] * Ph) * p["inv_iphi"]  # eq 82
     dY[18] = dzm
     dY[19] = 0.0
     # contact work = - power of the contact force on all generalised coordinates [J/s]
@@ -225,7 +225,7 @@ def energy_j(Y: np.ndarray, p_inv: dict) -> tuple[np.ndarray, np.ndarray]:
         + Y[15] ** 2 / p["inv_mw"]
         + Y[17] ** 2 / p["inv_iphi"]
     )
-    ep = 0.5 * (p["kz"] * Y[4] ** 2 + p["kphi"] * Y[6] ** 2 + p["ktheta"] * Y[8] ** 2 + p["kw"] * Y[14] ** 2 + p["kPhi"] * Y[16] ** 2)
+    ep = 0.5 * (p["k_heave"] * Y[4] ** 2 + p["k_roll"] * Y[6] ** 2 + p["k_pitch"] * Y[8] ** 2 + p["k_floe_heave"] * Y[14] ** 2 + p["k_floe_pitch"] * Y[16] ** 2)
     return ek, ep
 
 
