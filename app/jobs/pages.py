@@ -26,6 +26,7 @@ from app.jobs import plots
 from app.jobs.kinds import estimate_dict
 from app.jobs.store import QueueFull
 from app.schemas.shoulder import SHOULDER_EXAMPLE, ShoulderRequest
+from core.constants import MN, MPA, TONNE
 from core.errors import located
 from core.rules import POLAR_CLASSES, RULE_REVISION, RULE_VERIFIED, RuleInputError, bow_area_loads
 
@@ -121,16 +122,17 @@ def rule_glancing(inp: dict, polar_class: str) -> dict:
     alpha = math.degrees(case.waterline_angle_rad)
     beta_p = math.degrees(pg.beta_vertical_rad)
     out = {"polar_class": polar_class, "rule_revision": RULE_REVISION, "rule_verified": RULE_VERIFIED,
-           "displacement_t": sd.mass_kg / 1000.0, "length_m": case.length_m, "x_from_fp_m": x_fp,
+           "displacement_t": sd.mass_kg / TONNE, "length_m": case.length_m, "x_from_fp_m": x_fp,
            "waterline_angle_deg": alpha, "normal_frame_angle_deg": beta_p}
     try:
-        ba = bow_area_loads(polar_class, displacement_kt=sd.mass_kg / 1.0e6, length_m=case.length_m,
-                            x_from_fp_m=x_fp, waterline_angle_deg=alpha, beta_prime_deg=beta_p)
+        ba = bow_area_loads(polar_class, displacement_kg=sd.mass_kg, length_m=case.length_m,
+                            x_from_fp_m=x_fp, waterline_angle_rad=case.waterline_angle_rad,
+                            beta_prime_rad=pg.beta_vertical_rad)
     except (RuleInputError, ArithmeticError, ValueError) as exc:
         out["error"] = located(exc)
         return out
-    out.update(force_mn=ba.force_mn, governing=ba.governing, fa=ba.fa, line_load_mn_m=ba.line_load_mn_m,
-               pressure_mpa=ba.pressure_mpa, patch_width_m=ba.patch_width_m, patch_height_m=ba.patch_height_m)
+    out.update(force_mn=ba.force_n / MN, governing=ba.governing, fa=ba.fa, line_load_mn_m=ba.line_load_n_m / MN,
+               pressure_mpa=ba.pressure_pa / MPA, patch_width_m=ba.patch_width_m, patch_height_m=ba.patch_height_m)
     return out
 
 

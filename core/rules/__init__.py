@@ -1,6 +1,6 @@
-"""Classification-rule load cores (units by rule definition; see each module).
+"""Classification-rule load cores, SI in and out (the rule data keep their published units).
 
-``iacs_ur_i2``: IACS UR I2 Polar Class design ice loads (MN, m, kt, deg).
+``iacs_ur_i2``: IACS UR I2 Polar Class design ice loads. In this code base "rule" means UR I2 only.
 """
 
 from core.rules.iacs_ur_i2 import (
@@ -18,7 +18,7 @@ from core.rules.iacs_ur_i2 import (
     displacement_factor,
     longitudinal_loads,
     moment_distribution_factor,
-    normal_frame_angle_deg,
+    normal_frame_angle_rad,
     rule_data,
     shear_distribution_factors,
 )
@@ -38,7 +38,7 @@ __all__ = [
     "displacement_factor",
     "longitudinal_loads",
     "moment_distribution_factor",
-    "normal_frame_angle_deg",
+    "normal_frame_angle_rad",
     "rule_data",
     "shear_distribution_factors",
 ]

@@ -1,10 +1,15 @@
 """IACS UR I2 (Polar Class) design ice loads: bow-area glancing impact and longitudinal strength.
 
-UNITS. Unlike the rest of ``core`` (SI inside), UR I2 formulas are dimensional by definition:
-force [MN], line load [MN/m], pressure [MPa], moment [MNm], stiffness [MN/m], length [m],
-area [m^2], displacement [kt] and angles [deg]. Every argument and result name carries its unit
-(``delta_kt``, ``force_mn``, ``angle_deg``...). Convert at the boundary with
-``core.constants.MN`` (1 MN = 1e6 N) and ``core.constants.TONNE`` (1 kt = 1e6 kg).
+UNITS. SI in and out, like the rest of ``core``: force [N], line load [N/m], pressure [Pa],
+moment [N m], stiffness [N/m], length [m], area [m^2], mass (displacement) [kg], angles [rad].
+Every argument and result name carries its unit (``displacement_kg``, ``force_n``,
+``gamma_stem_rad``...). The UR I2 formulas themselves are dimensional in the rule's published
+units (F [MN] from D [kt], fa1 with angles as numbers in degrees, K_h [MN/m], ...); the data file
+keeps those units. The conversion happens here only: the data file's dimensional limits are
+converted to SI on load (``_SI``), and each formula converts its SI inputs to the published units
+on entry and its results to SI on exit, with the factors of ``core.constants`` (1 kt = 1000 t =
+1e6 kg, 1 MN = 1e6 N, 1 MPa = 1e6 Pa, 1 deg = pi/180 rad). ``ki`` (KI = K_f / K_h) and ``k_f``
+stay in the rule's units (their dimensions depend on the bow form); they are documented as such.
 
 DATA. Every coefficient, class factor and distribution comes from ``core/data/iacs_ur_i2.toml``,
 which records the rule revision, the source and a confidence note for each block. The values
@@ -32,6 +37,7 @@ from typing import Any, Literal
 
 import numpy as np
 
+from core.constants import DEG, KILOTONNE, MN, MPA
 from core.errors import RuleInputError
 
 __all__ = [
@@ -48,7 +54,7 @@ __all__ = [
     "class_factors",
     "longitudinal_loads",
     "bow_area_loads",
-    "normal_frame_angle_deg",
+    "normal_frame_angle_rad",
     "displacement_factor",
     "shear_distribution_factors",
     "moment_distribution_factor",
@@ -79,6 +85,14 @@ _LON = _DATA["longitudinal"]
 _DF = _DATA["displacement_factor"]
 _DIST = _DATA["distribution"]
 
+# the data file's dimensional limits in SI (converted once, on load)
+_SI = {
+    "bow_d_min_kg": float(_BOW["d_min_kt"]) * KILOTONNE,  # I2.3.2.1: D not less than 5 kt
+    "lon_delta_min_kg": float(_LON["delta_min_kt"]) * KILOTONNE,  # I2.13.2: Delta not less than 10 kt
+    "wedge_alpha_max_rad": float(_LON["wedge_alpha_max_deg"]) * DEG,
+    "k_h_coef_n_m3": float(_LON["k_h_coef"]) * MN,  # K_h = 0.01 Awp [MN/m] -> [N/m per m^2]
+}
+
 
 def rule_data() -> dict[str, Any]:
     """A fresh (deep) copy of the parsed data file, for reports and review pages."""
@@ -105,12 +119,13 @@ def _positive(field: str, value: Any) -> float:
     return v
 
 
-def _angle_open(field: str, value: Any, hi: float = 90.0, hi_inclusive: bool = False) -> float:
+def _angle_open(field: str, value: Any, hi_rad: float = 0.5 * math.pi, hi_inclusive: bool = False) -> float:
+    """An angle [rad] in (0, hi_rad) (or (0, hi_rad]); messages quote degrees."""
     v = _finite(field, value)
-    ok = 0.0 < v <= hi if hi_inclusive else 0.0 < v < hi
+    ok = 0.0 < v <= hi_rad if hi_inclusive else 0.0 < v < hi_rad
     if not ok:
         bracket = "]" if hi_inclusive else ")"
-        raise RuleInputError(field, f"must be in (0, {hi:g}{bracket} deg, got {v!r}")
+        raise RuleInputError(field, f"must be in (0, {round(hi_rad / DEG, 10):g}{bracket} deg, got {round(v / DEG, 10)!r} deg")
     return v
 
 
@@ -125,7 +140,7 @@ class ClassFactors:
     cf_c: float  # crushing failure class factor [-]
     cf_f: float  # flexural failure class factor [-]
     cf_d: float  # load patch dimensions class factor [-]
-    cf_dis: float  # displacement class factor [kt]
+    cf_dis_kg: float  # displacement class factor CF_DIS [kg] (published in kt)
     cf_l: float  # longitudinal strength class factor [-]
 
 
@@ -144,7 +159,7 @@ def class_factors(polar_class: str) -> ClassFactors:
         cf_c=float(row["cf_c"]),
         cf_f=float(row["cf_f"]),
         cf_d=float(row["cf_d"]),
-        cf_dis=float(row["cf_dis"]),
+        cf_dis_kg=float(row["cf_dis"]) * KILOTONNE,
         cf_l=float(row["cf_l"]),
     )
 
@@ -152,51 +167,51 @@ def class_factors(polar_class: str) -> ClassFactors:
 # --------------------------------------------------------------------------------------
 # geometry helper (Fig. I2.1)
 # --------------------------------------------------------------------------------------
-def normal_frame_angle_deg(
+def normal_frame_angle_rad(
     *,
-    waterline_angle_deg: float,
-    frame_angle_deg: float | None = None,
-    buttock_angle_deg: float | None = None,
+    waterline_angle_rad: float,
+    frame_angle_rad: float | None = None,
+    buttock_angle_rad: float | None = None,
 ) -> float:
-    """Normal frame angle beta' [deg] (UR I2 Fig. I2.1), from alpha and exactly one of beta, gamma.
+    """Normal frame angle beta' [rad] (UR I2 Fig. I2.1), from alpha and exactly one of beta, gamma [rad].
 
     tan(beta') = tan(beta) cos(alpha)            (frame angle beta given)
     tan(beta') = sin(alpha) / tan(gamma)         (buttock angle gamma given; tan(beta) = tan(alpha)/tan(gamma))
 
-    All angles in degrees; alpha in (0, 90] deg, beta in (0, 90] deg, gamma in (0, 90) deg.
-    beta = 90 deg (horizontal frame) gives beta' = 90 deg.
+    alpha in (0, pi/2], beta in (0, pi/2], gamma in (0, pi/2) [rad].
+    beta = pi/2 (horizontal frame) gives beta' = pi/2.
     """
-    if (frame_angle_deg is None) == (buttock_angle_deg is None):
+    if (frame_angle_rad is None) == (buttock_angle_rad is None):
         raise RuleInputError(
-            "frame_angle_deg", "give exactly one of frame_angle_deg or buttock_angle_deg"
+            "frame_angle_rad", "give exactly one of frame_angle_rad or buttock_angle_rad"
         )
-    a = math.radians(_angle_open("waterline_angle_deg", waterline_angle_deg, hi_inclusive=True))
-    if frame_angle_deg is not None:
-        b_deg = _angle_open("frame_angle_deg", frame_angle_deg, hi_inclusive=True)
-        if b_deg == 90.0:
-            return 90.0
-        b = math.radians(b_deg)
-        return math.degrees(math.atan2(math.sin(b) * math.cos(a), math.cos(b)))
-    g = math.radians(_angle_open("buttock_angle_deg", buttock_angle_deg))
+    a = _angle_open("waterline_angle_rad", waterline_angle_rad, hi_inclusive=True)
+    if frame_angle_rad is not None:
+        b = _angle_open("frame_angle_rad", frame_angle_rad, hi_inclusive=True)
+        if b == 0.5 * math.pi:
+            return 0.5 * math.pi
+        return math.atan2(math.sin(b) * math.cos(a), math.cos(b))
+    g = _angle_open("buttock_angle_rad", buttock_angle_rad)
     # tan(beta') = sin(alpha) cos(gamma) / sin(gamma)
-    return math.degrees(math.atan2(math.sin(a) * math.cos(g), math.sin(g)))
+    return math.atan2(math.sin(a) * math.cos(g), math.sin(g))
 
 
 # --------------------------------------------------------------------------------------
 # I2.3.3 displacement factor (helper; non-bow force F_NonBow = 0.36 CF_C DF)
 # --------------------------------------------------------------------------------------
-def displacement_factor(polar_class: str, displacement_kt: float) -> float:
-    """I2.3.3 ship displacement factor DF [-] (D in kt).
+def displacement_factor(polar_class: str, displacement_kg: float) -> float:
+    """I2.3.3 ship displacement factor DF [-] of the displacement D [kg] (the formula takes D in kt).
 
-    DF = D^0.64 for D <= CF_DIS, else CF_DIS^0.64 + 0.10 (D - CF_DIS).
+    DF = D^0.64 for D <= CF_DIS, else CF_DIS^0.64 + 0.10 (D - CF_DIS)   (D, CF_DIS in kt).
     Not used by :func:`bow_area_loads` (I2.3.2.1 uses D^0.64); see the toml confidence note.
     """
     cf = class_factors(polar_class)
-    d = _positive("displacement_kt", displacement_kt)
+    d = _positive("displacement_kg", displacement_kg) / KILOTONNE  # [kt]
+    cf_dis = cf.cf_dis_kg / KILOTONNE  # [kt]
     e, s = float(_DF["exponent"]), float(_DF["slope"])
-    if d <= cf.cf_dis:
+    if d <= cf_dis:
         return d**e
-    return cf.cf_dis**e + s * (d - cf.cf_dis)
+    return cf_dis**e + s * (d - cf_dis)
 
 
 # --------------------------------------------------------------------------------------
@@ -207,17 +222,17 @@ class BowAreaLoads:
     """I2.3.2.1 bow-area glancing impact load and I2.3.4 design load patch at one hull point."""
 
     polar_class: str
-    displacement_kt_used: float  # D after the I2.3.2.1 lower limit [kt]
+    displacement_kg_used: float  # D after the I2.3.2.1 lower limit (5 kt) [kg]
     fa1: float  # shape coefficient, x/L and angle term [-]
     fa2: float  # shape coefficient, flexural limit [-]
     fa3: float  # shape coefficient, cap [-]
     fa: float  # min(fa1, fa2, fa3) [-]
     governing: str  # 'fa1' | 'fa2' | 'fa3'
-    force_mn: float  # F [MN]
+    force_n: float  # F [N]
     ar: float  # load patch aspect ratio AR (after the 1.3 floor) [-]
     ar_floor_applied: bool  # True when 7.46 sin(beta') < 1.3
-    line_load_mn_m: float  # Q [MN/m]
-    pressure_mpa: float  # P [MPa]
+    line_load_n_m: float  # Q [N/m]
+    pressure_pa: float  # P [Pa]
     patch_width_m: float  # w = F/Q [m]
     patch_height_m: float  # b = Q/P [m]
 
@@ -225,22 +240,23 @@ class BowAreaLoads:
 def bow_area_loads(
     polar_class: str,
     *,
-    displacement_kt: float,
+    displacement_kg: float,
     length_m: float,
     x_from_fp_m: float,
-    waterline_angle_deg: float,
-    beta_prime_deg: float,
+    waterline_angle_rad: float,
+    beta_prime_rad: float,
 ) -> BowAreaLoads:
-    """I2.3.2.1 bow-area glancing impact load at a hull point and its I2.3.4 load patch.
+    """I2.3.2.1 bow-area glancing impact load at a hull point and its I2.3.4 load patch [SI].
 
     polar_class          'PC1'..'PC7'
-    displacement_kt      ship displacement D [kt] (taken not less than 5 kt)
+    displacement_kg      ship displacement D [kg] (taken not less than 5 kt)
     length_m             ship length L [m] (UR S2 length; L_UI from Rev.4)
     x_from_fp_m          distance x of the station FROM THE FORWARD PERPENDICULAR [m], 0 <= x <= L
-    waterline_angle_deg  waterline angle alpha at the point [deg], (0, 90]
-    beta_prime_deg       normal frame angle beta' at the point [deg], (0, 90]
-                         (see :func:`normal_frame_angle_deg`)
+    waterline_angle_rad  waterline angle alpha at the point [rad], (0, pi/2]
+    beta_prime_rad       normal frame angle beta' at the point [rad], (0, pi/2]
+                         (see :func:`normal_frame_angle_rad`)
 
+    In the rule's units (D [kt], F [MN], Q [MN/m], P [MPa]; converted here):
     fa1 = (0.097 - 0.68 (x/L - 0.15)^2) alpha / sqrt(beta')   -- alpha, beta' as numbers in DEGREES
     fa2 = 1.2 CF_F / (sin(beta') CF_C D^0.64);  fa3 = 0.6;  fa = min(fa1, fa2, fa3)
     F = fa CF_C D^0.64 [MN];  AR = max(7.46 sin(beta'), 1.3)
@@ -249,15 +265,18 @@ def bow_area_loads(
     Raises RuleInputError when fa1 <= 0 (x/L too far from 0.15; field 'x_from_fp_m').
     """
     cf = class_factors(polar_class)
-    d = max(_positive("displacement_kt", displacement_kt), float(_BOW["d_min_kt"]))
+    d_kg = max(_positive("displacement_kg", displacement_kg), _SI["bow_d_min_kg"])
     length = _positive("length_m", length_m)
     x = _finite("x_from_fp_m", x_from_fp_m)
     if not 0.0 <= x <= length:
         raise RuleInputError("x_from_fp_m", f"must be in [0, L={length:g}] m, got {x!r}")
-    alpha = _angle_open("waterline_angle_deg", waterline_angle_deg, hi_inclusive=True)
-    beta_p = _angle_open("beta_prime_deg", beta_prime_deg, hi_inclusive=True)
+    alpha_rad = _angle_open("waterline_angle_rad", waterline_angle_rad, hi_inclusive=True)
+    beta_p_rad = _angle_open("beta_prime_rad", beta_prime_rad, hi_inclusive=True)
+    # to the rule's units
+    d = d_kg / KILOTONNE  # [kt]
+    alpha, beta_p = alpha_rad / DEG, beta_p_rad / DEG  # [deg], as numbers in fa1
 
-    sin_bp = math.sin(math.radians(beta_p))
+    sin_bp = math.sin(beta_p_rad)
     d_term = d ** float(_BOW["d_exponent"])
 
     # I2.3.2.1 shape coefficient; angles enter fa1 as degrees (numbers), not radians.
@@ -289,17 +308,17 @@ def bow_area_loads(
     )  # [MPa]
     return BowAreaLoads(
         polar_class=cf.polar_class,
-        displacement_kt_used=d,
+        displacement_kg_used=d_kg,
         fa1=fa1,
         fa2=fa2,
         fa3=fa3,
         fa=fa,
         governing=governing,
-        force_mn=force,
+        force_n=force * MN,
         ar=ar,
         ar_floor_applied=ar_raw < ar_min,
-        line_load_mn_m=q,
-        pressure_mpa=p,
+        line_load_n_m=q * MN,
+        pressure_pa=p * MPA,
         patch_width_m=force / q,  # I2.3.4 w = F/Q [m]
         patch_height_m=q / p,  # I2.3.4 b = Q/P [m]
     )
@@ -354,11 +373,11 @@ def moment_distribution_factor(x_over_l: Any) -> Any:
 # --------------------------------------------------------------------------------------
 @dataclass(frozen=True)
 class ShearDistribution:
-    """I2.13.3 design vertical ice shear force envelope F_I = C_f F_IB [MN] along x/L (from aft)."""
+    """I2.13.3 design vertical ice shear force envelope F_I = C_f F_IB [N] along x/L (from aft)."""
 
     x_over_l: Any  # float or ndarray [-]
-    positive_mn: Any  # C_f(+) F_IB [MN]
-    negative_mn: Any  # C_f(-) F_IB [MN] (<= 0)
+    positive_n: Any  # C_f(+) F_IB [N]
+    negative_n: Any  # C_f(-) F_IB [N] (<= 0)
 
 
 @dataclass(frozen=True)
@@ -367,74 +386,76 @@ class LongitudinalLoads:
 
     polar_class: str
     bow_form: str  # 'wedge' | 'blunt'
-    delta_kt_used: float  # Delta after the I2.13.2 lower limit (10 kt) [kt]
+    displacement_kg_used: float  # Delta after the I2.13.2 lower limit (10 kt) [kg]
     length_m: float  # ship length L [m]
-    gamma_stem_deg: float  # stem angle [deg]
-    k_f: float  # shape parameter K_f (I2.13.2)
-    k_h_mn_m: float  # K_h = 0.01 Awp [MN/m]
-    ki: float  # indentation parameter KI = K_f/K_h
-    f_ib1_mn: float  # F_IB,1 [MN]
-    f_ib2_mn: float  # F_IB,2 = 1.20 CF_F [MN]
-    f_ib_mn: float  # F_IB = min(F_IB,1, F_IB,2) [MN]
+    gamma_stem_rad: float  # stem angle [rad]
+    k_f: float  # shape parameter K_f (I2.13.2), rule units
+    k_h_n_m: float  # K_h = 0.01 Awp [MN/m], here [N/m]
+    ki: float  # indentation parameter KI = K_f/K_h, rule units (K_h in MN/m)
+    f_ib1_n: float  # F_IB,1 [N]
+    f_ib2_n: float  # F_IB,2 = 1.20 CF_F [MN], here [N]
+    f_ib_n: float  # F_IB = min(F_IB,1, F_IB,2) [N]
     governing: str  # 'F_IB,1' | 'F_IB,2'
-    m_i_mnm: float  # peak design vertical ice bending moment (C_m = 1), hogging [MNm]
+    m_i_n_m: float  # peak design vertical ice bending moment (C_m = 1), hogging [N m]
 
     def shear_distribution(self, x_over_l: Any) -> ShearDistribution:
-        """I2.13.3 F_I = C_f F_IB [MN] at x/L from the aft end (positive and negative envelopes)."""
+        """I2.13.3 F_I = C_f F_IB [N] at x/L from the aft end (positive and negative envelopes)."""
         pos, neg = shear_distribution_factors(x_over_l)
         return ShearDistribution(
             x_over_l=x_over_l,
-            positive_mn=pos * self.f_ib_mn,
-            negative_mn=neg * self.f_ib_mn,
+            positive_n=pos * self.f_ib_n,
+            negative_n=neg * self.f_ib_n,
         )
 
     def moment_distribution(self, x_over_l: Any) -> Any:
-        """I2.13.4 M_I = 0.1 C_m L sin^-0.2(gamma_stem) F_IB [MNm] (hogging) at x/L from the aft end."""
-        return moment_distribution_factor(x_over_l) * self.m_i_mnm
+        """I2.13.4 M_I = 0.1 C_m L sin^-0.2(gamma_stem) F_IB [N m] (hogging) at x/L from the aft end."""
+        return moment_distribution_factor(x_over_l) * self.m_i_n_m
 
 
 def longitudinal_loads(
     polar_class: str,
     *,
-    delta_kt: float,
+    displacement_kg: float,
     awp_m2: float,
     length_m: float,
-    gamma_stem_deg: float,
-    alpha_stem_deg: float | None = None,
+    gamma_stem_rad: float,
+    alpha_stem_rad: float | None = None,
     bow_form: Literal["wedge", "blunt"] = "wedge",
     e_b: float | None = None,
     breadth_m: float | None = None,
     bow_length_m: float | None = None,
 ) -> LongitudinalLoads:
-    """I2.13.2 design vertical ice force at the bow F_IB and I2.13.4 design moment M_I.
+    """I2.13.2 design vertical ice force at the bow F_IB and I2.13.4 design moment M_I [SI].
 
     polar_class     'PC1'..'PC7'
-    delta_kt        displacement Delta [kt] (taken not less than 10 kt)
+    displacement_kg displacement Delta [kg] (taken not less than 10 kt)
     awp_m2          waterplane area Awp [m^2]  -> K_h = 0.01 Awp [MN/m]
     length_m        ship length L [m]
-    gamma_stem_deg  stem angle (buttock angle at the stem, UIWL) [deg], (0, 90)
-    bow_form        'wedge': needs alpha_stem_deg in (0, 80) deg; K_f = (tan a / tan^2 g)^0.9
+    gamma_stem_rad  stem angle (buttock angle at the stem, UIWL) [rad], (0, pi/2)
+    bow_form        'wedge': needs alpha_stem_rad in (0, 80 deg); K_f = (tan a / tan^2 g)^0.9
                     'blunt': needs e_b in [0, 1], breadth_m B and bow_length_m L_B of the waterline
                     y = (B/2) (x/L_B)^e_b;  K_f = (2 C B^(1-e_b)/(1+e_b))^0.9 tan(g)^(-0.9(1+e_b)),
                     C = 1/(2 (L_B/B)^e_b).  At e_b = 1 this equals the wedge K_f with
                     tan(alpha_stem) = B/(2 L_B) (half-entrance angle of that waterline).
 
+    In the rule's units (Delta [kt], K_h [MN/m], F [MN], M [MNm]; converted here):
     F_IB,1 = 0.534 KI^0.15 sin^0.2(g) (Delta K_h)^0.5 CF_L;  F_IB,2 = 1.20 CF_F;  F_IB = min [MN]
     M_I = 0.1 L sin^-0.2(g) F_IB [MNm] (peak, C_m = 1; use ``.moment_distribution`` along L).
     """
     cf = class_factors(polar_class)
-    delta = max(_positive("delta_kt", delta_kt), float(_LON["delta_min_kt"]))
+    delta_kg = max(_positive("displacement_kg", displacement_kg), _SI["lon_delta_min_kg"])
     awp = _positive("awp_m2", awp_m2)
     length = _positive("length_m", length_m)
-    gamma = _angle_open("gamma_stem_deg", gamma_stem_deg)
-    tan_g = math.tan(math.radians(gamma))
+    gamma = _angle_open("gamma_stem_rad", gamma_stem_rad)
+    tan_g = math.tan(gamma)
     n = float(_LON["k_f_exp"])
+    delta = delta_kg / KILOTONNE  # [kt], the rule's unit
 
     if bow_form == "wedge":
-        if alpha_stem_deg is None:
-            raise RuleInputError("alpha_stem_deg", "required for bow_form='wedge'")
-        alpha = _angle_open("alpha_stem_deg", alpha_stem_deg, hi=float(_LON["wedge_alpha_max_deg"]))
-        k_f = (math.tan(math.radians(alpha)) / tan_g**2) ** n
+        if alpha_stem_rad is None:
+            raise RuleInputError("alpha_stem_rad", "required for bow_form='wedge'")
+        alpha = _angle_open("alpha_stem_rad", alpha_stem_rad, hi_rad=_SI["wedge_alpha_max_rad"])
+        k_f = (math.tan(alpha) / tan_g**2) ** n
     elif bow_form == "blunt":
         if e_b is None:
             raise RuleInputError("e_b", "required for bow_form='blunt'")
@@ -452,9 +473,10 @@ def longitudinal_loads(
     else:
         raise RuleInputError("bow_form", f"must be 'wedge' or 'blunt', got {bow_form!r}")
 
-    k_h = float(_LON["k_h_coef"]) * awp  # [MN/m]
+    k_h_n_m = _SI["k_h_coef_n_m3"] * awp  # [N/m]
+    k_h = k_h_n_m / MN  # [MN/m], the rule's unit
     ki = k_f / k_h
-    sin_g = math.sin(math.radians(gamma))
+    sin_g = math.sin(gamma)
     f1 = (
         float(_LON["f1_coef"])
         * ki ** float(_LON["f1_ki_exp"])
@@ -468,15 +490,15 @@ def longitudinal_loads(
     return LongitudinalLoads(
         polar_class=cf.polar_class,
         bow_form=bow_form,
-        delta_kt_used=delta,
+        displacement_kg_used=delta_kg,
         length_m=length,
-        gamma_stem_deg=gamma,
+        gamma_stem_rad=gamma,
         k_f=k_f,
-        k_h_mn_m=k_h,
+        k_h_n_m=k_h_n_m,
         ki=ki,
-        f_ib1_mn=f1,
-        f_ib2_mn=f2,
-        f_ib_mn=f_ib,
+        f_ib1_n=f1 * MN,
+        f_ib2_n=f2 * MN,
+        f_ib_n=f_ib * MN,
         governing="F_IB,1" if f1 <= f2 else "F_IB,2",
-        m_i_mnm=m_i,
+        m_i_n_m=m_i * MN,
     )

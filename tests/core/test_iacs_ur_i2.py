@@ -2,7 +2,10 @@
 
 The reference numbers are recomputed "spreadsheet style": plain arithmetic with the coefficient
 values typed from the issue text, never the module's helpers or its toml file.
-Units are the rule's: MN, MN/m, MPa, MNm, m, m^2, kt, deg.
+The numbers are in the rule's published units (MN, MN/m, MPa, MNm, m, m^2, kt, deg); core.rules is
+SI in and out, so the module's functions are called through thin unit adapters defined below
+(``longitudinal_loads``, ``bow_area_loads``, ``normal_frame_angle_deg``) that convert the inputs to SI
+and view the SI results in the rule's units.
 """
 
 from __future__ import annotations
@@ -14,19 +17,85 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from core.constants import KILOTONNE, MN, MPA
 from core.rules import iacs_ur_i2 as ur
 from core.rules.iacs_ur_i2 import (
     RULE_REVISION,
     BowAreaLoads,
     LongitudinalLoads,
     RuleInputError,
-    bow_area_loads,
     class_factors,
-    longitudinal_loads,
     moment_distribution_factor,
-    normal_frame_angle_deg,
     shear_distribution_factors,
 )
+
+# ---------------------------------------------------------------------------------------
+# rule-unit adapters around the SI core (inputs: kt, deg -> kg, rad; results viewed in MN, kt, deg)
+# ---------------------------------------------------------------------------------------
+#: rule-unit argument name -> (SI argument name, factor to SI); non-numbers pass unchanged
+_TO_SI = {
+    "delta_kt": ("displacement_kg", KILOTONNE), "displacement_kt": ("displacement_kg", KILOTONNE),
+    "gamma_stem_deg": ("gamma_stem_rad", None), "alpha_stem_deg": ("alpha_stem_rad", None),
+    "waterline_angle_deg": ("waterline_angle_rad", None), "beta_prime_deg": ("beta_prime_rad", None),
+    "frame_angle_deg": ("frame_angle_rad", None), "buttock_angle_deg": ("buttock_angle_rad", None),
+}
+#: the SI field a RuleInputError names for a rule-unit argument
+SI_FIELD = {k: v[0] for k, v in _TO_SI.items()}
+
+
+def _si_kwargs(kw: dict) -> dict:
+    out = {}
+    for k, v in kw.items():
+        name, factor = _TO_SI.get(k, (k, 1.0))
+        if isinstance(v, (int, float)) and not isinstance(v, bool):
+            v = math.radians(v) if factor is None else v * factor
+        out[name] = v
+    return out
+
+
+class _RuleUnits:
+    """Read-only view of an SI result of core.rules in the rule's units (MN, MN/m, MPa, MNm, kt, deg)."""
+
+    __slots__ = ("si",)
+    _VIEW = {
+        "force_mn": ("force_n", MN), "line_load_mn_m": ("line_load_n_m", MN), "pressure_mpa": ("pressure_pa", MPA),
+        "displacement_kt_used": ("displacement_kg_used", KILOTONNE), "delta_kt_used": ("displacement_kg_used", KILOTONNE),
+        "k_h_mn_m": ("k_h_n_m", MN), "f_ib1_mn": ("f_ib1_n", MN), "f_ib2_mn": ("f_ib2_n", MN), "f_ib_mn": ("f_ib_n", MN),
+        "m_i_mnm": ("m_i_n_m", MN), "positive_mn": ("positive_n", MN), "negative_mn": ("negative_n", MN),
+    }
+
+    def __init__(self, si):
+        object.__setattr__(self, "si", si)
+
+    def __setattr__(self, name, value):
+        raise AttributeError(f"{name}: read-only")
+
+    def __getattr__(self, name):
+        if name in _RuleUnits._VIEW:
+            si_name, factor = _RuleUnits._VIEW[name]
+            return getattr(self.si, si_name) / factor
+        if name == "gamma_stem_deg":
+            return math.degrees(self.si.gamma_stem_rad)
+        return getattr(self.si, name)
+
+    def shear_distribution(self, x_over_l):
+        return _RuleUnits(self.si.shear_distribution(x_over_l))
+
+    def moment_distribution(self, x_over_l):
+        return self.si.moment_distribution(x_over_l) / MN
+
+
+def longitudinal_loads(polar_class, **kw):
+    return _RuleUnits(ur.longitudinal_loads(polar_class, **_si_kwargs(kw)))
+
+
+def bow_area_loads(polar_class, **kw):
+    return _RuleUnits(ur.bow_area_loads(polar_class, **_si_kwargs(kw)))
+
+
+def normal_frame_angle_deg(**kw):
+    return math.degrees(ur.normal_frame_angle_rad(**_si_kwargs(kw)))
+
 
 TOML_PATH = Path(__file__).resolve().parents[2] / "core" / "data" / "iacs_ur_i2.toml"
 
@@ -99,7 +168,7 @@ def beta_prime_from(alpha: float, gamma: float) -> float:
 @pytest.mark.parametrize("pc", list(TABLE))
 def test_class_factors_match_issue_table(pc):
     cf = class_factors(pc)
-    assert (cf.cf_c, cf.cf_f, cf.cf_d, cf.cf_dis, cf.cf_l) == pytest.approx(TABLE[pc], abs=0)
+    assert (cf.cf_c, cf.cf_f, cf.cf_d, cf.cf_dis_kg / KILOTONNE, cf.cf_l) == pytest.approx(TABLE[pc], abs=0)
     assert cf.polar_class == pc
     assert class_factors(f" {pc.lower()} ").polar_class == pc
 
@@ -150,7 +219,7 @@ def test_longitudinal_matches_spreadsheet(ship, pc):
         gamma_stem_deg=s["gamma"],
         alpha_stem_deg=s["alpha"],
     )
-    assert isinstance(r, LongitudinalLoads)
+    assert isinstance(r.si, LongitudinalLoads)
     rel = 1e-12
     assert r.k_f == pytest.approx(ref["k_f"], rel=rel)
     assert r.k_h_mn_m == pytest.approx(ref["k_h"], rel=rel)
@@ -309,7 +378,7 @@ def test_bow_area_matches_spreadsheet(pc, ship, xl, alpha, beta_p):
     ref = sheet_bow(pc, s["delta_kt"], s["L"], x_fp, alpha, beta_p)
     r = bow_area_loads(pc, displacement_kt=s["delta_kt"], length_m=s["L"], x_from_fp_m=x_fp,
                        waterline_angle_deg=alpha, beta_prime_deg=beta_p)
-    assert isinstance(r, BowAreaLoads)
+    assert isinstance(r.si, BowAreaLoads)
     rel = 1e-12
     for name, key in [("fa1", "fa1"), ("fa2", "fa2"), ("fa3", "fa3"), ("fa", "fa"),
                       ("force_mn", "F"), ("ar", "ar"), ("line_load_mn_m", "Q"),
@@ -397,7 +466,7 @@ def test_bad_longitudinal_input(field, value):
     kw = dict(LON_OK, **{field: value})
     with pytest.raises(RuleInputError) as e:
         longitudinal_loads("PC3", **kw)
-    assert e.value.field == field
+    assert e.value.field == SI_FIELD.get(field, field)
 
 
 @pytest.mark.parametrize(
@@ -416,7 +485,7 @@ def test_bad_blunt_input(field, kw):
     base.pop("alpha_stem_deg")
     with pytest.raises(RuleInputError) as e:
         longitudinal_loads("PC3", bow_form="blunt", **base, **kw)
-    assert e.value.field == field
+    assert e.value.field == SI_FIELD.get(field, field)
 
 
 @pytest.mark.parametrize(
@@ -438,7 +507,7 @@ def test_bad_bow_input(field, value):
     kw = dict(BOW_OK, **{field: value})
     with pytest.raises(RuleInputError) as e:
         bow_area_loads("PC3", **kw)
-    assert e.value.field == field
+    assert e.value.field == SI_FIELD.get(field, field)
 
 
 def test_normal_frame_angle_bad_input():
@@ -448,7 +517,7 @@ def test_normal_frame_angle_bad_input():
         normal_frame_angle_deg(waterline_angle_deg=30, frame_angle_deg=20, buttock_angle_deg=20)
     with pytest.raises(RuleInputError) as e:
         normal_frame_angle_deg(waterline_angle_deg=30, buttock_angle_deg=0)
-    assert e.value.field == "buttock_angle_deg"
+    assert e.value.field == "buttock_angle_rad"
 
 
 def test_results_are_frozen():
