@@ -49,7 +49,7 @@ def equivalent_stiffness_n_m(c1_pa, alpha_rad, beta_rad, elastic_stiffness_n_m):
 
 
 def heave_stiffness_n_m(waterplane_area_m2):
-    """Hydrostatic heave stiffness rho_w g Awp [N/m]."""
+    """Hydrostatic heave stiffness rho_w g Awp [N/m] (eqs 16, 52); Awp [m^2]."""
     return RHO_W * G * waterplane_area_m2
 
 

@@ -134,7 +134,10 @@ def solve_headon(
     table=None,
     n_stations: int = 201,
 ) -> HeadOnSolution:
-    """Analytical head-on ram for one case (THEORY sections 2-5; eqs 12-42, 43-49, 50-63, 61, 64-70)."""
+    """Analytical head-on ram for one case (THEORY sections 2-5; eqs 12-42, 43-49, 50-63, 61, 64-70).
+
+    ``params`` in SI (m, kg, rad, N/m, m/s); the solution in SI: forces [N], times [s], shear [N], moment [N m].
+    """
     crushing = crushing or CrushingLaw()
     length = _scalar(params.length_m)
     mass = _scalar(params.mass_kg)
@@ -189,7 +192,7 @@ def solve_headon(
 
 
 def with_mode_mass_shape(params: HeadOnParams, mass_distribution: str, table=None, n_stations: int = 201) -> HeadOnParams:
-    """Attach the normalised mass shape m/m0 the bending modes are orthogonalised against (batched).
+    """Attach the normalised mass shape m/m0 [-] the bending modes are orthogonalised against (batched; eqs 22-30).
 
     "uniform" keeps the report's modes; "consistent" uses 1 + c P2 with c from each case's R_th;
     "tabulated" the table's shape. Gives the same modes as :func:`solve_headon` for every case.
@@ -209,7 +212,7 @@ def with_mode_mass_shape(params: HeadOnParams, mass_distribution: str, table=Non
 
 def fmax_batch(params: HeadOnParams, *, points_per_period: int = PEAK_POINTS_PER_PERIOD,
                mass_distribution: str = "uniform", table=None) -> tuple[OscillatorSystem, ModalSolution, PeakResult]:
-    """Vectorised Fmax for many cases of one structure (arrays in ``params``), eqs 39-42, 56-60.
+    """Vectorised Fmax [N] for many cases of one structure (arrays in ``params``, SI), eqs 39-42, 56-60.
 
     ``mass_distribution`` selects the bending mode shapes as in :func:`solve_headon`.
     """

@@ -75,7 +75,7 @@ def station_grid(n_stations: int = 201) -> np.ndarray:
 
 def make_distribution(kind, *, length_m, mass_kg, waterplane_area_m2, added_mass_heave,
                       pitch_gyradius, waterplane_gyradius, table=None, n_stations: int = 201) -> Distribution:
-    """Build the mass and breadth distribution of ``kind`` ("uniform", "consistent", "tabulated").
+    """Build the mass [kg/m] and breadth [m] distribution of ``kind`` ("uniform", "consistent", "tabulated"; THEORY section 3).
 
     ``table`` = (x_over_l, mass_kg_m, breadth_m) for "tabulated", linearly interpolated and scaled so
     the mass integrates to M and the breadth to Awp (the scale factors are kept for the report).
@@ -125,7 +125,7 @@ class GirderAmplitudes:
 
 
 def girder_amplitudes(sol, case_index: int, dist: Distribution, length_m: float) -> GirderAmplitudes:
-    """Station amplitudes of Q and M for one case of a :class:`ModalSolution` (eqs 43-49)."""
+    """Station amplitudes of Q [N] and M [N m] for one case of a :class:`ModalSolution` (eqs 43-49); length_m [m]."""
     from core.headon.system import mode_shape
 
     s = sol.system
@@ -177,7 +177,7 @@ class GirderEnvelope:
 
 
 def envelope(amps: GirderAmplitudes, omega_j: np.ndarray, t_s: np.ndarray) -> GirderEnvelope:
-    """Envelopes over the times ``t_s`` (the contact period on a fine grid)."""
+    """Shear [N] and moment [N m] envelopes (eqs 43-49) over the times ``t_s`` [s] (the contact period on a fine grid)."""
     basis = np.sin(np.outer(t_s, omega_j))  # (m, J)
     q = basis @ amps.shear
     mo = basis @ amps.moment

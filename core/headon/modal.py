@@ -159,7 +159,7 @@ def _sine_series(amp, omega, t, derivative):
 
 
 def solve_modal(system: OscillatorSystem) -> ModalSolution:
-    """Roots and residues of eq 39 for every case of the batch."""
+    """Roots sigma_j [1/s^2] and residues of eq 39 (eqs 40-42), omega_j [rad/s], b_j [N], for every case of the batch."""
     sigma = find_roots(system.c_free, system.c, system.omega2)
     with np.errstate(divide="ignore"):
         a_j = 1.0 / h_derivative(sigma, system.c, system.omega2)  # residues, sum to 1 (0 on a merged pole)
@@ -178,7 +178,7 @@ class PeakResult:
 
 
 def find_peak(sol: ModalSolution, *, points_per_period: int = 12, candidates: int = 3, chunk: int = 2048) -> PeakResult:
-    """Fmax on the first contact interval (0, t_end), refined by Newton on dF_n/dt = 0.
+    """Fmax [N] and its time [s] on the first contact interval (0, t_end) of eq 42, refined by Newton on dF_n/dt = 0.
 
     A grid of ``points_per_period`` per shortest period finds the first sign change of F_n and the
     largest grid maxima; the end is refined by safeguarded Newton and the ``candidates`` largest local

@@ -36,7 +36,7 @@ def simpson_weights(n: int) -> np.ndarray:
 
 
 def consistent_mode_shapes(x_over_l: np.ndarray, mass_shape: np.ndarray, n_modes: int) -> np.ndarray:
-    """Mode shapes orthogonal to rigid heave and pitch under the mass ``mass_shape`` = m(x)/m0.
+    """Mode shapes [-] orthogonal to rigid heave and pitch under the mass ``mass_shape`` = m(x)/m0 [-] (eqs 22-30 generalised).
 
     ``mass_shape`` has shape (n_grid,) or (n_cases, n_grid); returns (n_cases, n_modes, n_grid),
     normalised to int_0^1 (m/m0) w^2 dx = 1 (unit modal mass after division by sqrt(M (1 + dz))).

@@ -101,7 +101,7 @@ class OscillatorSystem:
 
 
 def mode_shape(x_over_l, mode: int):
-    """Free-free uniform beam mode W_n(x'/L), |W_n| = 2 at both ends (eqs 22-27); see core.headon.modes."""
+    """Free-free uniform beam mode W_n(x'/L) [-], |W_n| = 2 at both ends (eqs 22-27); see core.headon.modes."""
     return uniform_mode_shape(x_over_l, mode)
 
 
@@ -113,12 +113,12 @@ def lambda_from_inertia(midship_inertia_m4, youngs_modulus_pa, length_m, waterpl
 
 
 def lambda_from_frequency(frequency_hz, mass_kg, waterplane_area_m2):
-    """lambda from the uncoupled first bending frequency, f1 = sqrt(lambda) Omega / (2 pi) (THEORY section 9)."""
+    """lambda [-] from the uncoupled first bending frequency f1 [Hz], f1 = sqrt(lambda) Omega / (2 pi) (eqs 29, 53; THEORY section 9); mass [kg], Awp [m^2]."""
     return (2.0 * np.pi * frequency_hz / omega_heave_rad_s(mass_kg, waterplane_area_m2)) ** 2
 
 
 def build_system(p: HeadOnParams) -> OscillatorSystem:
-    """Assemble the oscillators of eqs 16, 22-29, 31-37 for a batch of cases (THEORY section 2)."""
+    """Assemble the oscillators of eqs 16, 22-29, 31-37 for a batch of cases (THEORY section 2) [SI: omega2 1/s^2, gains 1/kg]."""
     n_modes = int(p.bending_modes)
     if not 0 <= n_modes <= MAX_BENDING_MODES:
         raise PhysicalInputError("ship.bending_modes", f"bending_modes must be 0..{MAX_BENDING_MODES}")

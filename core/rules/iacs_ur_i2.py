@@ -95,7 +95,7 @@ _SI = {
 
 
 def rule_data() -> dict[str, Any]:
-    """A fresh (deep) copy of the parsed data file, for reports and review pages."""
+    """A fresh (deep) copy of the parsed data file (the rule's published units, Table I2.1 and I2.3-I2.13), for reports."""
     return _load_data()
 
 
@@ -145,7 +145,7 @@ class ClassFactors:
 
 
 def class_factors(polar_class: str) -> ClassFactors:
-    """Table I2.1 class factors for ``polar_class`` ('PC1'..'PC7', case/space-insensitive)."""
+    """Table I2.1 class factors for ``polar_class`` ('PC1'..'PC7', case/space-insensitive) [-, CF_DIS in kg]."""
     if not isinstance(polar_class, str):
         raise RuleInputError("polar_class", f"must be a string 'PC1'..'PC7', got {polar_class!r}")
     key = polar_class.strip().upper().replace(" ", "")
@@ -346,7 +346,7 @@ def _out(x_in: Any, y: np.ndarray) -> float | np.ndarray:
 
 
 def shear_distribution_factors(x_over_l: Any) -> tuple[Any, Any]:
-    """I2.13.3 shear distribution factors (C_f positive, C_f negative) at x/L from the AFT end.
+    """I2.13.3 shear distribution factors (C_f positive, C_f negative) [-] at x/L [-] from the AFT end.
 
     Piecewise linear (points in the toml): positive 0 up to 0.6L, 1.0 from 0.9L to the forward
     end; negative 0 at the aft end, -0.5 from 0.2L to 0.6L, 0 from 0.8L to the forward end.
@@ -359,7 +359,7 @@ def shear_distribution_factors(x_over_l: Any) -> tuple[Any, Any]:
 
 
 def moment_distribution_factor(x_over_l: Any) -> Any:
-    """I2.13.4 bending moment distribution factor C_m at x/L from the AFT end.
+    """I2.13.4 bending moment distribution factor C_m [-] at x/L [-] from the AFT end.
 
     Piecewise linear (points in the toml): 0 at the aft end, 1.0 from 0.5L to 0.7L,
     0.3 at 0.95L, 0 at the forward end.

@@ -85,7 +85,7 @@ class FloeSizeResult:
 def floe_size_design_force(params: HeadOnParams, dist: FloeSizeDistribution, *, impacts: int,
                            exceedance_probability: float, n_grid: int = 2001, mass_distribution: str = "uniform",
                            table=None) -> FloeSizeResult:
-    """Distribution of Fmax over floe sizes and the lifetime design force (module docstring)."""
+    """Distribution of Fmax [N] over floe sizes [m] and the lifetime design force [N] (eqs 31-42 per size; module docstring)."""
     if params.floe is None:
         raise PhysicalInputError("case.ice.floe", "give the floe thickness (and density) in case.ice.floe")
     if not 0.0 < exceedance_probability < 1.0:

@@ -16,7 +16,7 @@ from core.headon.system import HeadOnParams
 
 def headon_sweep(params: HeadOnParams, *, crushing: CrushingLaw | None = None, mass_distribution: str = "uniform",
                  table=None) -> dict[str, np.ndarray]:
-    """Fmax and its companions for every case of ``params`` (array fields), SI units.
+    """Fmax [N] and its companions for every case of ``params`` (array fields), SI units (eqs 39-42, 52, 60, 61, 66, 70).
 
     Returns arrays (n,): fmax_n, fmax_vertical_n, time_of_max_s, contact_end_s, kappa, one_line_fmax_n,
     c2_factor, c2_corrected_fmax_n; and (n, J) arrays frequency_hz, amplitude_report (eq 60), residue.

@@ -147,7 +147,7 @@ def load_force_warm_n(delta_m, a, n, k_ice_n_m, elastic_prev_m):
 
 
 def load_force_scalar_n(delta_m: float, a: float, n: float, k_ice_n_m: float) -> float:
-    """Scalar twin of :func:`load_force_n` (python floats, for the adaptive right-hand side) [N]."""
+    """Scalar twin of :func:`load_force_n` (python floats, for the adaptive right-hand side) [N] (eqs 5, 65)."""
     d = delta_m
     if d <= 0.0:
         return 0.0

@@ -35,7 +35,7 @@ class PressureLaw:
 
     @classmethod
     def linear_from_keq(cls, keq_n_m, waterline_angle_rad, stem_angle_rad, elastic_stiffness_n_m=20.0e9):
-        """C2 = 0.5 law whose series stiffness equals keq: C1 G1 = 1 / (1/keq - 1/k_ice) (eqs 11, 38)."""
+        """C2 = 0.5 law whose series stiffness equals keq [N/m]: C1 G1 = 1 / (1/keq - 1/k_ice) (eqs 11, 38); angles [rad], k_ice [N/m]."""
         from core.contact import crushing_g1
 
         if np.any(np.asarray(keq_n_m) >= np.asarray(elastic_stiffness_n_m)):
@@ -69,7 +69,7 @@ def law_arrays(law: PressureLaw, params: HeadOnParams, n: int):
 
 
 def analytical_reference(params: HeadOnParams, c1, c2, alpha, beta, k):
-    """Analytical Fmax with keq of the law at C2 = 0.5 (eq 38) and the eq 70 corrected value."""
+    """Analytical Fmax [N] with keq [N/m] of the law at C2 = 0.5 (eq 38), contact end [s] and the eq 70 factor [-]."""
     keq = equivalent_stiffness_n_m(c1, alpha, beta, k)
     _, _, peak = fmax_batch(replace(params, keq_n_m=keq))
     n = keq.size

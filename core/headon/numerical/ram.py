@@ -153,7 +153,9 @@ def simulate_ram_batch(
     bow_dof: str = "separate",
     allow_unfinished: bool = False,
 ) -> NumericalBatchResult:
-    """Vectorised RK4 rams over a batch (array fields in ``params_batch`` and/or ``law``), one common dt.
+    """Vectorised RK4 rams over a batch (array fields in ``params_batch`` and/or ``law``), one common dt [s] (THEORY section 6; eqs 3, 5, 65, 70).
+
+    Results per case: Fmax [N], times [s], indentation [m]; analytical and eq 70 values [N].
 
     Each case follows exactly the arithmetic of a single :func:`simulate_ram` RK4 run with the same dt
     (bitwise). Unfinished cases raise :class:`NumericalRamError` unless ``allow_unfinished`` (then NaN).
@@ -185,7 +187,7 @@ def simulate_ram_batch(
 
 
 def broadcast_params(p: HeadOnParams, n: int) -> HeadOnParams:
-    """Every numeric field of ``p`` broadcast to shape (n,)."""
+    """Every numeric field of ``p`` broadcast to shape (n,) (SI units unchanged)."""
     names = ["length_m", "mass_kg", "waterplane_area_m2", "stem_angle_rad", "waterline_angle_rad", "keq_n_m",
              "speed_m_s", "friction", "added_mass_surge", "added_mass_heave", "pitch_gyradius", "waterplane_gyradius"]
     upd = {nm: np.broadcast_to(np.asarray(getattr(p, nm), dtype=float), (n,)).copy() for nm in names}

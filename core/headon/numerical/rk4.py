@@ -66,7 +66,9 @@ def hermite_root(p0, p1, d0, d1, h, level, derivative):
 
 
 def simulate_rk4(dof, a, expo, k, crushing, dt, t_cap, record=False):
-    """Vectorised RK4 over the batch axis; finished cases are dropped from the working arrays.
+    """Vectorised RK4 (eq 3 with the contact of eqs 5, 65) over the batch axis, step dt [s], cap t_cap [s] [SI].
+
+    Finished cases are dropped from the working arrays.
 
     Returns dict of per-case arrays (fmax_n, time_of_max_s, contact_end_s, max_indentation_m, n_contacts,
     finished) and, with ``record`` (batch of one), the step history for :class:`RK4Evaluator`.
@@ -189,7 +191,7 @@ def simulate_rk4(dof, a, expo, k, crushing, dt, t_cap, record=False):
 
 
 def fast_load_force_n(delta, a, expo, k):
-    """F_load for a batch whose exponents are all 1 or all 2 (closed forms, eqs 38, 65)."""
+    """F_load [N] for a batch whose exponents are all 1 or all 2 (closed forms, eqs 38, 65); delta [m], k [N/m]."""
     d = np.maximum(delta, 0.0)
     if expo[0] == 1.0:
         return a * k * d / (a + k)

@@ -28,7 +28,7 @@ def simulate_adaptive(
     should_cancel: Callable[[], bool] | None = None,
     max_points: int = 2000,
 ) -> ShoulderResult:
-    """The same equations by scipy solve_ivp (adaptive, dense output) as a cross-check of RK4.
+    """The same equations (eqs 71-93) by scipy solve_ivp (adaptive, dense output) as a cross-check of RK4 [SI; times s].
 
     The force history is evaluated from the dense output on a grid of ``sample_dt_s``; Fmax and
     its time come from that grid. project_zmax has no meaning here (y18 follows zeta exactly up

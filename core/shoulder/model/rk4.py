@@ -140,7 +140,8 @@ def simulate_batch(
     max_points: int = 2000,
     chunk_size: int = 1000,
 ) -> list[ShoulderResult]:
-    """Fixed-step RK4 (the report's rkfixed) of many cases at once, vectorised over the batch.
+    """Fixed-step RK4 (the report's rkfixed) of many cases at once, vectorised over the batch (THEORY section 7;
+    eqs 71-93), dt_s and duration_s [s]; results in SI (N, m, rad, J).
 
     Every case is validated first (ShoulderInputError names the field; for a batch the message
     also carries the case index). progress(fraction of simulated time) is called every
@@ -184,7 +185,7 @@ def simulate(
     progress_every: int = 100,
     max_points: int = 2000,
 ) -> ShoulderResult:
-    """One shoulder impact by fixed-step RK4 (a batch of one). See simulate_batch."""
+    """One shoulder impact by fixed-step RK4 (a batch of one; eqs 71-93), dt_s, duration_s [s]; SI results. See simulate_batch."""
     return simulate_batch(
         [case],
         dt_s=dt_s,

@@ -14,7 +14,7 @@ __all__ = ["validate_case", "stable_dt_bound_s", "check_run"]
 
 
 def validate_case(case: ShoulderCase) -> None:
-    """Raise ShoulderInputError for invalid inputs (angles, dimensions, options)."""
+    """Raise ShoulderInputError for invalid inputs (angles [rad] in (0, pi/2), dimensions [m] > 0, options; Tables 3-4, eqs 71-93)."""
 
     def pos(name, value, field_):
         if value is None or not math.isfinite(value) or value <= 0.0:
