@@ -498,6 +498,7 @@ def test_shoulder_job_page_shows_ur_i2_glancing_force(tmp_path, monkeypatch):
     from app.main import create_app
     from app.schemas.shoulder import SHOULDER_EXAMPLE
     from app.settings import get_settings
+    from core.constants import MN, TONNE
     from core.rules import bow_area_loads
 
     monkeypatch.setenv("FMAX_DATA_DIR", str(tmp_path))
@@ -524,10 +525,10 @@ def test_shoulder_job_page_shows_ur_i2_glancing_force(tmp_path, monkeypatch):
             page = c.get(r.headers["location"]).text
             check_html(page)
             rule = rule_glancing(job["input"], "PC4")
-            ref = bow_area_loads("PC4", displacement_kt=rule["displacement_t"] / 1000, length_m=100.0,
-                                 x_from_fp_m=0.75 * 13.33 / 2 / np.tan(np.radians(40)), waterline_angle_deg=40.0,
-                                 beta_prime_deg=75.0)
-            assert rule["force_mn"] == pytest.approx(ref.force_mn, rel=1e-12)
+            ref = bow_area_loads("PC4", displacement_kg=rule["displacement_t"] * TONNE, length_m=100.0,
+                                 x_from_fp_m=0.75 * 13.33 / 2 / np.tan(np.radians(40)), waterline_angle_rad=np.radians(40.0),
+                                 beta_prime_rad=np.radians(75.0))  # core.rules is SI
+            assert rule["force_mn"] == pytest.approx(ref.force_n / MN, rel=1e-12)
             assert float(re.search(r'id="rule-glancing" data-value="([^"]+)"', page).group(1)) == rule["force_mn"]
             assert 'id="fmax-3d"' in page and 'id="fmax-1d"' in page and "unverified" in page
             assert rule["rule_revision"] in page
