@@ -39,12 +39,14 @@ def main() -> None:
     ap.add_argument("--batch", type=int, default=1000)
     ap.add_argument("--loop", type=int, default=10)
     ap.add_argument("--no-cold", action="store_true", help="skip the batch with the previous (cold) contact solve")
+    ap.add_argument("--repeat", type=int, default=2, help="interleaved repeats of the mixed-C2 before/after timing")
+    ap.add_argument("--skip-adaptive", action="store_true", help="skip the adaptive single-ram timing")
     args = ap.parse_args()
     law = PressureLaw(c1_pa=3.0e6, c2=0.5)
     p = HeadOnParams(**ARCTIC)
     dt = float(fastest_period_s(build_dof(p), law.elastic_stiffness_n_m)[0]) / 32
     simulate_ram(p, law)  # warm-up (imports, caches)
-    for c2 in (0.5, 0.2):
+    for c2 in () if args.skip_adaptive else (0.5, 0.2):
         t0 = time.perf_counter()
         n = 5
         for _ in range(n):
@@ -70,16 +72,26 @@ def main() -> None:
               f"extrapolated; batch / loop time per ram {el_b / nb / el_l:.3f} (speed-up {el_l * nb / el_b:.0f}x); "
               f"all finished: {bool(np.all(b.finished))}")
         if label.startswith("C2 in") and not args.no_cold:
-            cold = _cold_contact()
-            try:
-                t0 = time.perf_counter()
-                bc = simulate_ram_batch(params, PressureLaw(c1_pa=3.0e6, c2=c2), dt_s=dt)
-                el_c = time.perf_counter() - t0
-            finally:
-                cold()
+            # interleaved (now, previous, now, previous, ...), best of each: fair on a shared machine
+            law_mixed = PressureLaw(c1_pa=3.0e6, c2=c2)
+            el_now, el_prev = [el_b], []
+            for _ in range(args.repeat):
+                cold = _cold_contact()
+                try:
+                    t0 = time.perf_counter()
+                    bc = simulate_ram_batch(params, law_mixed, dt_s=dt)
+                    el_prev.append(time.perf_counter() - t0)
+                finally:
+                    cold()
+                if len(el_now) < args.repeat:
+                    t0 = time.perf_counter()
+                    simulate_ram_batch(params, law_mixed, dt_s=dt)
+                    el_now.append(time.perf_counter() - t0)
             dev = float(np.max(np.abs(bc.fmax_n / b.fmax_n - 1.0)))
-            print(f"  mixed C2, previous (cold) contact solve: {1e3 * el_c / nb:.2f} ms per ram -> now {1e3 * el_b / nb:.2f} "
-                  f"ms per ram ({el_c / el_b:.2f}x faster); max |dFmax|/Fmax between the two {dev:.1e}")
+            e_now, e_prev = min(el_now), min(el_prev)
+            print(f"  mixed C2, best of {args.repeat} interleaved: previous (cold) contact solve {1e3 * e_prev / nb:.2f} ms "
+                  f"per ram -> now {1e3 * e_now / nb:.2f} ms per ram ({e_prev / e_now:.2f}x); now / loop per ram "
+                  f"{e_now / nb / el_l:.4f}; max |dFmax|/Fmax between the two {dev:.1e}")
 
 
 def _cold_contact():
