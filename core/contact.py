@@ -49,12 +49,12 @@ def equivalent_stiffness_n_m(c1_pa, alpha_rad, beta_rad, elastic_stiffness_n_m):
 
 
 def heave_stiffness_n_m(waterplane_area_m2):
-    """Hydrostatic heave stiffness rho_w g Awp [N/m]."""
+    """Hydrostatic heave stiffness rho_w g Awp [N/m] (eqs 16, 52); Awp [m^2]."""
     return RHO_W * G * waterplane_area_m2
 
 
 def kappa_from_keq(keq_n_m, waterplane_area_m2):
-    """Non-dimensional ice strength kappa = keq / (rho_w g Awp) [-] (eq 52)."""
+    """Non-dimensional ice stiffness kappa = keq / (rho_w g Awp) [-] (eq 52); keq [N/m], Awp [m^2]."""
     return keq_n_m / heave_stiffness_n_m(waterplane_area_m2)
 
 

@@ -25,6 +25,7 @@ from app.services.shoulder import estimate_dict
 from app.web import plots
 from app.web.forms import set_path
 from app.web.templating import render
+from core.errors import located
 from core.rules import POLAR_CLASSES, RULE_REVISION, RULE_VERIFIED
 
 router = APIRouter(include_in_schema=False)
@@ -202,7 +203,7 @@ def _report(job: dict, polar_class: str | None = None) -> dict:
         try:
             ctx["rule"] = rule_glancing(inp, polar_class)
         except (ValueError, ArithmeticError) as exc:  # a stored input that no longer validates: no rule value
-            ctx["rule"] = {"polar_class": polar_class, "error": str(exc), "rule_revision": RULE_REVISION,
+            ctx["rule"] = {"polar_class": polar_class, "error": located(exc), "rule_revision": RULE_REVISION,
                            "rule_verified": RULE_VERIFIED}
     est = res.get("estimate") or {}
     ctx.update(

@@ -1,7 +1,7 @@
 """End-to-end analytical head-on solution (THEORY.md sections 2-5).
 
 ``solve_headon`` is the single-case driver used by the API: oscillator system, roots and residues,
-Fmax, time histories, hull girder envelopes, the eq 61 rule value and the eq 70 C2 correction.
+Fmax, time histories, hull girder envelopes, the eq 61 one-line-formula value and the eq 70 C2 correction.
 ``fmax_batch`` is the vectorised path over many cases of one structure (sweeps, benchmarks).
 """
 
@@ -24,7 +24,7 @@ from core.headon.girder import (
     make_distribution,
 )
 from core.headon.modal import ModalSolution, PeakResult, find_peak, solve_modal
-from core.headon.rule import in_validity_range, rule_fmax_n
+from core.headon.one_line import in_validity_range, one_line_fmax_n
 from core.headon.system import HeadOnParams, OscillatorSystem, PhysicalInputError, build_system
 
 #: Time-grid density for envelopes and histories: points per shortest period (THEORY section 3).
@@ -52,9 +52,9 @@ class HeadOnSolution:
     girder: GirderAmplitudes
     envelope: GirderEnvelope
     envelope_times_s: np.ndarray
-    rule_fmax_n: float
-    rule_deviation_percent: float
-    rule_in_validity_range: bool
+    one_line_fmax_n: float
+    one_line_deviation_percent: float
+    one_line_in_validity_range: bool
     c2_factor: float
     c2_corrected_fmax_n: float
     c2_law_exponent: float | None
@@ -134,7 +134,10 @@ def solve_headon(
     table=None,
     n_stations: int = 201,
 ) -> HeadOnSolution:
-    """Analytical head-on ram for one case (THEORY sections 2-5; eqs 12-42, 43-49, 50-63, 61, 64-70)."""
+    """Analytical head-on ram for one case (THEORY sections 2-5; eqs 12-42, 43-49, 50-63, 61, 64-70).
+
+    ``params`` in SI (m, kg, rad, N/m, m/s); the solution in SI: forces [N], times [s], shear [N], moment [N m].
+    """
     crushing = crushing or CrushingLaw()
     length = _scalar(params.length_m)
     mass = _scalar(params.mass_kg)
@@ -162,7 +165,7 @@ def solve_headon(
     v = _scalar(params.speed_m_s)
     kappa = float(system.kappa[0])
     fmax = float(peak.fmax_n[0])
-    rule = float(rule_fmax_n(kappa, beta, mass, awp, v))
+    one_line = float(one_line_fmax_n(kappa, beta, mass, awp, v))
     linear = crushing.c1_pa is None or abs(crushing.c2 - 0.5) < 1e-12
     in_range = bool(in_validity_range(kappa, beta, infinite_ice=params.floe is None, linear_crushing=linear))
     warnings = []
@@ -180,8 +183,8 @@ def solve_headon(
             )
     return HeadOnSolution(
         params=params, system=system, modal=modal, peak=peak, distribution=dist, girder=amps, envelope=env,
-        envelope_times_s=t_env, rule_fmax_n=rule, rule_deviation_percent=100.0 * (rule - fmax) / fmax,
-        rule_in_validity_range=in_range, c2_factor=factor, c2_corrected_fmax_n=fmax * factor,
+        envelope_times_s=t_env, one_line_fmax_n=one_line, one_line_deviation_percent=100.0 * (one_line - fmax) / fmax,
+        one_line_in_validity_range=in_range, c2_factor=factor, c2_corrected_fmax_n=fmax * factor,
         c2_law_exponent=None if crushing.c1_pa is None else crushing.c2,
         energy_fmax_n=e_f, energy_fmax_c2_05_n=e_05,
         distribution_properties=distribution_properties(dist, length), warnings=tuple(warnings),
@@ -189,7 +192,7 @@ def solve_headon(
 
 
 def with_mode_mass_shape(params: HeadOnParams, mass_distribution: str, table=None, n_stations: int = 201) -> HeadOnParams:
-    """Attach the normalised mass shape m/m0 the bending modes are orthogonalised against (batched).
+    """Attach the normalised mass shape m/m0 [-] the bending modes are orthogonalised against (batched; eqs 22-30).
 
     "uniform" keeps the report's modes; "consistent" uses 1 + c P2 with c from each case's R_th;
     "tabulated" the table's shape. Gives the same modes as :func:`solve_headon` for every case.
@@ -209,7 +212,7 @@ def with_mode_mass_shape(params: HeadOnParams, mass_distribution: str, table=Non
 
 def fmax_batch(params: HeadOnParams, *, points_per_period: int = PEAK_POINTS_PER_PERIOD,
                mass_distribution: str = "uniform", table=None) -> tuple[OscillatorSystem, ModalSolution, PeakResult]:
-    """Vectorised Fmax for many cases of one structure (arrays in ``params``), eqs 39-42, 56-60.
+    """Vectorised Fmax [N] for many cases of one structure (arrays in ``params``, SI), eqs 39-42, 56-60.
 
     ``mass_distribution`` selects the bending mode shapes as in :func:`solve_headon`.
     """

@@ -20,6 +20,7 @@ import numpy as np
 from core.constants import BEAM_ROOTS, G, MAX_BENDING_MODES, RHO_ICE, RHO_W
 from core.contact import friction_factors, heave_stiffness_n_m, omega_heave_rad_s
 from core.headon.modes import consistent_mode_shapes, uniform_mode_shape
+from core.errors import PhysicalInputError  # noqa: F401  (re-exported: imported from here by app/)
 
 
 @dataclass(frozen=True)
@@ -63,14 +64,6 @@ class HeadOnParams:
 MAX_KAPPA = 100.0
 
 
-class PhysicalInputError(ValueError):
-    """A case that the model cannot represent; ``field`` names the input at fault."""
-
-    def __init__(self, field_name: str, message: str):
-        super().__init__(message)
-        self.field = field_name
-
-
 @dataclass(frozen=True)
 class OscillatorSystem:
     """H(sigma) of eq 39 for a batch of cases: arrays of shape (n_cases, ...).
@@ -108,7 +101,7 @@ class OscillatorSystem:
 
 
 def mode_shape(x_over_l, mode: int):
-    """Free-free uniform beam mode W_n(x'/L), |W_n| = 2 at both ends (eqs 22-27); see core.headon.modes."""
+    """Free-free uniform beam mode W_n(x'/L) [-], |W_n| = 2 at both ends (eqs 22-27); see core.headon.modes."""
     return uniform_mode_shape(x_over_l, mode)
 
 
@@ -120,12 +113,12 @@ def lambda_from_inertia(midship_inertia_m4, youngs_modulus_pa, length_m, waterpl
 
 
 def lambda_from_frequency(frequency_hz, mass_kg, waterplane_area_m2):
-    """lambda from the uncoupled first bending frequency, f1 = sqrt(lambda) Omega / (2 pi) (THEORY section 9)."""
+    """lambda [-] from the uncoupled first bending frequency f1 [Hz], f1 = sqrt(lambda) Omega / (2 pi) (eqs 29, 53; THEORY section 9); mass [kg], Awp [m^2]."""
     return (2.0 * np.pi * frequency_hz / omega_heave_rad_s(mass_kg, waterplane_area_m2)) ** 2
 
 
 def build_system(p: HeadOnParams) -> OscillatorSystem:
-    """Assemble the oscillators of eqs 16, 22-29, 31-37 for a batch of cases (THEORY section 2)."""
+    """Assemble the oscillators of eqs 16, 22-29, 31-37 for a batch of cases (THEORY section 2) [SI: omega2 1/s^2, gains 1/kg]."""
     n_modes = int(p.bending_modes)
     if not 0 <= n_modes <= MAX_BENDING_MODES:
         raise PhysicalInputError("ship.bending_modes", f"bending_modes must be 0..{MAX_BENDING_MODES}")

@@ -57,7 +57,7 @@ from core.constants import G, MAX_BENDING_MODES, RHO_W
 from core.contact import friction_factors
 from core.headon.analytical import fmax_batch
 from core.headon.girder import P2_COEFF_RANGE, consistent_shape, p2_coefficient, peak_moment_batch, station_grid
-from core.headon.rule import in_validity_range, rule_fmax_n
+from core.headon.one_line import in_validity_range, one_line_fmax_n
 from core.headon.system import MAX_KAPPA, FloeParams, HeadOnParams, PhysicalInputError
 
 #: Cases drawn, solved and kept per block (bounded memory; also the LHS stratification block).
@@ -108,7 +108,7 @@ class ErrorPercentiles:
 
 @dataclass(frozen=True)
 class Eq61Comparison:
-    """Eq 61 (core.headon.rule) on the same accepted samples; only for the normal-force target."""
+    """Eq 61, the one-line formula (core.headon.one_line), on the same accepted samples; only for the normal-force target."""
 
     error_percent: ErrorPercentiles
     in_validity_range_fraction: float  # share of the fitted samples inside eq 61's stated range
@@ -434,7 +434,7 @@ def evaluate_exact(base: HeadOnParams, sample: Mapping[str, np.ndarray], *, targ
 
     kappa = b(p.keq_n_m) / (RHO_W * G * b(p.waterplane_area_m2))
     beta = b(p.stem_angle_rad)
-    eq61 = rule_fmax_n(kappa, beta, b(p.mass_kg), b(p.waterplane_area_m2), b(p.speed_m_s))
+    eq61 = one_line_fmax_n(kappa, beta, b(p.mass_kg), b(p.waterplane_area_m2), b(p.speed_m_s))
     in_range = in_validity_range(kappa, beta, infinite_ice=p.floe is None, linear_crushing=True)
     return ExactBatch(ok, out_t, tv, out_f, eq61, np.broadcast_to(in_range, (n,)), refusals)
 
