@@ -3,7 +3,7 @@
 
 ``LAYERS`` is the architecture: each group of modules may import only from its own layer or a lower
 one (a later entry is higher). ``tests/test_architecture.py`` fails on any import that goes up a
-layer, from ``core`` to ``app``, or between the adapters (``app.api``, ``app.web``, ``app.cli``); and
+layer, from ``core`` to ``app``, or into the REST routers (``app.api``) from anywhere but ``app.main``; and
 on a picture in docs/architecture.md that no longer matches the code.
 
 Usage: ``python scripts/import_graph.py`` prints the Mermaid block; ``--write`` updates the doc.
@@ -22,17 +22,19 @@ BEGIN, END = "<!-- import-graph:begin -->", "<!-- import-graph:end -->"
 
 #: lowest first; a node is the longest prefix listed here (module or package)
 LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
-    ("core foundation", ("core.constants", "core.errors", "core.data")),
+    ("core foundation", ("core.__init__", "core.constants", "core.errors", "core.data")),
     ("core physics", ("core.contact", "core.headon", "core.shoulder", "core.rules")),
     ("core studies", ("core.studies",)),
-    ("app foundation", ("app.settings", "app.schemas", "app.__init__")),
-    ("app edge conversion", ("app.convert", "app.errors", "app.observability")),
-    ("app services", ("app.services", "app.jobs", "app.sweep")),
-    ("app adapters", ("app.api", "app.web", "app.cli", "app.docs")),
+    ("app foundation", ("app.settings", "app.schemas", "app.__init__", "app.jobs.registry")),
+    ("app edge conversion", ("app.convert", "app.errors", "app.observability", "app.sweep")),
+    ("app services", ("app.services", "app.jobs")),
+    ("app request dependencies", ("app.deps",)),
+    ("app adapters", ("app.api", "app.web", "app.docs")),
+    ("app command line", ("app.cli",)),
     ("app composition", ("app.main",)),
 )
-#: adapters are siblings: none imports another
-ADAPTERS = ("app.api", "app.web", "app.cli")
+#: the REST routers are leaves: only the composition root mounts them (pages and CLI use services)
+ROUTERS, ROUTER_USERS = "app.api", ("app.main",)
 
 
 def node_of(module: str) -> str | None:
@@ -49,7 +51,8 @@ def layer_of(node: str) -> int:
 
 
 def module_name(path: Path) -> str:
-    return ".".join(path.relative_to(ROOT).with_suffix("").parts).removesuffix(".__init__")
+    name = ".".join(path.relative_to(ROOT).with_suffix("").parts)
+    return name if name.count(".") == 1 else name.removesuffix(".__init__")  # app/__init__.py stays app.__init__
 
 
 def imports(path: Path) -> set[str]:
@@ -94,8 +97,8 @@ def violations() -> list[str]:
             why = "core imports app"
         elif layer_of(dst) > layer_of(src):
             why = f"'{LAYERS[layer_of(src)][0]}' imports the higher layer '{LAYERS[layer_of(dst)][0]}'"
-        elif src in ADAPTERS and dst in ADAPTERS:
-            why = "one adapter imports another"
+        elif dst == ROUTERS and src not in ROUTER_USERS:
+            why = "only app.main may import the REST routers"
         if why:
             bad.append(f"{src} -> {dst} ({why}): {', '.join(files)}")
     return bad
