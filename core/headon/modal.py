@@ -48,36 +48,41 @@ def find_roots(c_free, c, omega2, *, max_iter: int = 100, rtol: float = 2e-15, c
     poles = np.sort(-omega2, axis=1)  # ascending: most negative first
     # lower bound of the first bracket: for sigma <= 2 p_1 every sigma/(sigma + omega^2) <= 2
     first = np.minimum(2.0 * poles[:, :1], -(c_free[:, None] + 2.0 * c.sum(axis=1, keepdims=True)) - 1.0) if k else -(c_free[:, None] + 1.0)
-    lo = np.concatenate([first, poles], axis=1)
-    hi = np.concatenate([poles, np.zeros((n, 1))], axis=1)
-    has_lo_pole = np.zeros((n, k + 1), dtype=bool)
-    has_lo_pole[:, 1:] = True
-    has_hi_pole = np.zeros((n, k + 1), dtype=bool)
-    has_hi_pole[:, :k] = True
+    # layout (J, n): roots first, cases contiguous; the sums over the K oscillators are loops over
+    # k on whole (J, n) arrays (a numpy reduction over a short last axis costs ~10x more per element)
+    lo = np.concatenate([first, poles], axis=1).T.copy()
+    hi = np.concatenate([poles, np.zeros((n, 1))], axis=1).T.copy()
     # coincident poles (e.g. R_th = R_A2 gives omega_th = omega_z) leave an empty gap: its root sits on
     # the pole with zero residue, and the merged pole acts as one oscillator with C = C_a + C_b
     degenerate = (hi - lo) <= 1e-13 * np.abs(lo)
     a, b = lo.copy(), np.where(degenerate, lo, hi)  # brackets: H(a+) < 0 < H(b-)
     x = 0.5 * (a + b)
-    cb, wb, cf = c[:, None, :], omega2[:, None, :], c_free[:, None]
-    cbwb = cb * wb
-    wl_on = has_lo_pole.astype(float)
-    wh_on = has_hi_pole.astype(float)
+    wk = [np.ascontiguousarray(omega2[:, i]) for i in range(k)]
+    ck = [np.ascontiguousarray(c[:, i]) for i in range(k)]
+    cwk = [ci * wi for ci, wi in zip(ck, wk)]
+    cf = c_free[None, :]
+    # Newton on g = H (x - lo)(hi - x) where the bracket ends are poles (roots 1..K have a pole below,
+    # roots 0..K-1 one above): smooth across the poles
+    wl_on = np.zeros((k + 1, 1))
+    wl_on[1:] = 1.0
+    wh_on = np.zeros((k + 1, 1))
+    wh_on[:k] = 1.0
     err = np.seterr(all="ignore")
     for _ in range(max_iter):
-        d = 1.0 / (x[..., None] + wb)
-        h = x + cf + np.sum(cb * x[..., None] * d, axis=-1)  # eq 39
-        hp = 1.0 + np.sum(cbwb * d * d, axis=-1)
+        h = x + cf
+        hp = np.ones_like(x)
+        for ci, wi, cwi in zip(ck, wk, cwk):
+            d = 1.0 / (x + wi)
+            h += ci * x * d  # eq 39
+            hp += cwi * d * d
         neg = h < 0
         a = np.where(neg, x, a)
         b = np.where(neg, b, x)
-        # Newton on g = H (x - lo)(hi - x) where the bracket ends are poles: smooth across the poles
         wl = 1.0 + wl_on * (x - lo - 1.0)
         wh = 1.0 + wh_on * (hi - x - 1.0)
         g = h * wl * wh
         gp = hp * wl * wh + h * (wl_on * wh - wl * wh_on)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            x_new = x - g / gp
+        x_new = x - g / gp
         bad = ~np.isfinite(x_new) | (x_new < a) | (x_new > b)
         x_new = np.where(bad, 0.5 * (a + b), x_new)
         done = np.abs(x_new - x) <= rtol * np.abs(x) + 1e-300
@@ -85,7 +90,7 @@ def find_roots(c_free, c, omega2, *, max_iter: int = 100, rtol: float = 2e-15, c
         if np.all(done):
             break
     np.seterr(**err)
-    return np.where(degenerate, lo, x)
+    return np.where(degenerate, lo, x).T.copy()
 
 
 @dataclass(frozen=True)
@@ -216,6 +221,36 @@ def _force_grid(b, w, dt, n_pts):
     return f.reshape(b.shape[0], p_len * q_len)[:, :n_pts]
 
 
+def _series(b, w, t, derivative: int = 0):
+    """sum_j b_j d^m/dt^m sin(w_j t) for t of shape (n,) or (n, C): a loop over the few roots j."""
+    extra = (None,) * (t.ndim - 1)
+    out = np.zeros_like(t)
+    for j in range(b.shape[1]):
+        wj = w[(slice(None), j) + extra]
+        arg = wj * t
+        bj = b[(slice(None), j) + extra]
+        if derivative == 0:
+            out += bj * np.sin(arg)
+        elif derivative == 1:
+            out += (bj * wj) * np.cos(arg)
+        else:
+            out -= (bj * wj * wj) * np.sin(arg)
+    return out
+
+
+def _series_d1_d2(b, w, t):
+    """(dF/dt, d2F/dt2) of F = sum_j b_j sin(w_j t) at t (n, C)."""
+    d1 = np.zeros_like(t)
+    d2 = np.zeros_like(t)
+    for j in range(b.shape[1]):
+        wj = w[:, j, None]
+        arg = wj * t
+        bw = b[:, j, None] * wj
+        d1 += bw * np.cos(arg)
+        d2 -= (bw * wj) * np.sin(arg)
+    return d1, d2
+
+
 def _peak_chunk(b, w, ppp, candidates, max_extend: int = 6):
     n, j = b.shape
     w_min = w.min(axis=1)
@@ -237,11 +272,9 @@ def _peak_chunk(b, w, ppp, candidates, max_extend: int = 6):
     lo = dt * (k_end - 1)
     hi = dt * k_end
     x = hi.copy()
-    bw1 = b * w
     for _ in range(60):
-        arg = w * x[:, None]
-        fx = np.sum(b * np.sin(arg), axis=1)
-        dfx = np.sum(bw1 * np.cos(arg), axis=1)
+        fx = _series(b, w, x, 0)
+        dfx = _series(b, w, x, 1)
         pos = fx > 0
         lo = np.where(pos, x, lo)
         hi = np.where(pos, hi, x)
@@ -268,15 +301,10 @@ def _peak_chunk(b, w, ppp, candidates, max_extend: int = 6):
         cand[:, c] = k
         masked[rows, k] = -np.inf
     tc = dt[:, None] * cand
-    w3 = w[:, :, None]
-    b3 = b[:, :, None]
-    bw, bw2 = b3 * w3, b3 * w3**2
     t_lo = np.maximum(tc - dt[:, None], 0.0)
     t_hi = np.minimum(tc + dt[:, None], end[:, None])
     for _ in range(30):
-        arg = w3 * tc[:, None, :]
-        d1 = np.sum(bw * np.cos(arg), axis=1)
-        d2 = -np.sum(bw2 * np.sin(arg), axis=1)
+        d1, d2 = _series_d1_d2(b, w, tc)
         with np.errstate(divide="ignore", invalid="ignore"):
             step = np.where(d2 < 0, d1 / d2, 0.0)
         t_new = np.clip(tc - step, t_lo, t_hi)
@@ -284,6 +312,6 @@ def _peak_chunk(b, w, ppp, candidates, max_extend: int = 6):
             tc = t_new
             break
         tc = t_new
-    fc = np.sum(b3 * np.sin(w3 * tc[:, None, :]), axis=1)
+    fc = _series(b, w, tc, 0)
     best = np.argmax(fc, axis=1)
     return fc[rows, best], tc[rows, best], end
