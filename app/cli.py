@@ -6,6 +6,7 @@
     fmax shoulder case.json [--estimate]        (3D run locally, progress bar on stderr)
     fmax floe-size study.json
     fmax polar-class rules.json
+    fmax synthesize case.json --range ice.kappa=0.1:1 --range speed_kn=2:10 [--samples 1e6] [--terms ...]
 
 Input is JSON or TOML (by extension, ``-`` reads JSON from stdin); output JSON (default) or CSV.
 Bad input exits with status 2 and names each field and reason; a case the model cannot solve, 3.
@@ -144,6 +145,47 @@ def _polar_class(data, args):
     return as_json(PolarClassResult, polar_class(PolarClassRequest.model_validate(data)))
 
 
+class OptionError(ValueError):
+    """A malformed command-line option (exit status 2)."""
+
+
+def _parse_range(text: str) -> tuple[str, dict]:
+    """'path=min:max' or 'path=min:max:log' -> (path, RangeSpec JSON)."""
+    path, sep, spec = text.partition("=")
+    parts = spec.split(":")
+    if not sep or len(parts) not in (2, 3) or (len(parts) == 3 and parts[2] != "log"):
+        raise OptionError(f"--range {text!r}: use path=min:max or path=min:max:log")
+    try:
+        lo, hi = float(parts[0]), float(parts[1])
+    except ValueError:
+        raise OptionError(f"--range {text!r}: min and max must be numbers") from None
+    return path.strip(), {"min": lo, "max": hi, "log": len(parts) == 3}
+
+
+def _synthesize(data, args):
+    from app.schemas.synthesis import RuleSynthesisRequest, RuleSynthesisResult
+    from app.services.synthesis import synthesize
+
+    body = dict(data) if isinstance(data, dict) and "case" in data else {"case": data}
+    ranges = dict(body.get("ranges") or {})
+    for text in args.range or ():
+        path, spec = _parse_range(text)
+        ranges[path] = spec
+    body["ranges"] = ranges
+    if args.samples is not None:
+        try:
+            samples = float(args.samples)
+        except ValueError:
+            raise OptionError(f"--samples {args.samples!r}: a number (e.g. 1e6)") from None
+        if not samples.is_integer():
+            raise OptionError(f"--samples {args.samples}: a whole number (e.g. 1e6)")
+        body["samples"] = int(samples)
+    for key in ("terms", "target", "sampling", "seed"):
+        if getattr(args, key, None) is not None:
+            body[key] = getattr(args, key)
+    return as_json(RuleSynthesisResult, synthesize(RuleSynthesisRequest.model_validate(body)))
+
+
 COMMANDS = {
     "headon": (_headon, "analytical head-on ram (POST /api/v1/headon)"),
     "sweep": (_sweep, "analytical sweep (POST /api/v1/headon/sweep)"),
@@ -151,6 +193,7 @@ COMMANDS = {
     "shoulder": (_shoulder, "3D shoulder impact, run locally"),
     "floe-size": (_floe_size, "design force over a floe-size distribution"),
     "polar-class": (_polar_class, "IACS UR I2 rule loads"),
+    "synthesize": (_synthesize, "fit a design rule over ranges of a case (POST /api/v1/rules/synthesis, any size)"),
 }
 
 
@@ -164,6 +207,13 @@ def main(argv: list[str] | None = None) -> int:
         p.add_argument("--format", choices=("json", "csv"), default="json")
         if name == "shoulder":
             p.add_argument("--estimate", action="store_true", help="only the 1D energy estimate")
+        if name == "synthesize":
+            p.add_argument("--range", action="append", metavar="PATH=MIN:MAX[:log]", help="a sampled input (repeatable)")
+            p.add_argument("--samples", help="samples of the exact model, e.g. 1e6 (up to 1e7)")
+            p.add_argument("--terms", nargs="+", help="terms of the rule (default: eq 61's four)")
+            p.add_argument("--target", choices=("fmax_normal_mn", "fmax_vertical_mn", "moment_peak_mnm"))
+            p.add_argument("--sampling", choices=("sobol", "lhs", "random"))
+            p.add_argument("--seed", type=int)
     args = parser.parse_args(argv)
     from app.errors import HANDLED
 
@@ -172,6 +222,9 @@ def main(argv: list[str] | None = None) -> int:
         out = COMMANDS[args.command][0](data, args)
     except (OSError, json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
         print(f"fmax: cannot read {args.input}: {exc}", file=sys.stderr)
+        return EXIT_INPUT
+    except OptionError as exc:
+        print(f"fmax: {exc}", file=sys.stderr)
         return EXIT_INPUT
     except ValidationError as exc:
         for err in exc.errors():

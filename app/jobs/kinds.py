@@ -147,3 +147,4 @@ register_kind("shoulder_batch", ShoulderBatchRequest, run_shoulder_batch, check_
               merge=merge_shoulder_batch)
 register_kind("headon", HeadOnRequest, run_headon_job, check_headon, "analytical head-on ram (as POST /api/v1/headon)")
 from app.jobs import study_kinds  # noqa: E402,F401  (sweep kinds register on import)
+from app.jobs import synthesis_kind  # noqa: E402,F401  (rule_synthesis registers on import)
