@@ -96,7 +96,9 @@ def synthesis_inputs(req: RuleSynthesisRequest) -> SynthesisInputs:
     inp = headon_inputs(req.case)
     out: dict[str, Range] = {}
     paths: dict[str, str] = {}
-    for key, r in req.ranges.items():
+    # in the order of the sorted keys: each range is one dimension of the sample sequence, so the samples
+    # depend on the set of ranges and not on the key order of the JSON (which a job store may re-sort)
+    for key, r in sorted(req.ranges.items()):
         try:
             path = resolve(key, f"ranges.{key}")
         except SweepError as exc:

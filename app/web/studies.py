@@ -392,7 +392,13 @@ def _floe_view(out: dict, freq: FloeSizeRequest) -> dict:
                                               [freq.exceedance_probability] * 2, "target probability", ":", color="C3")),
                                       "force f [MN]", "lifetime exceedance probability", "Lifetime exceedance",
                                       hlines=(), vlines=(fd,), yscale="log")], panel_height_in=3.0)}]
-    return {"out": out, "figs": figs, "request": freq.model_dump(mode="json", exclude_none=True)}
+    synthesis_href = None
+    if dd is not None and dd > d[0]:  # the design floe as the floe range of a rule synthesis (issue 15)
+        from app.web.synthesis import design_floe_link
+
+        synthesis_href = design_floe_link(freq.case.model_dump(mode="json", exclude_defaults=True), d[0], dd)
+    return {"out": out, "figs": figs, "request": freq.model_dump(mode="json", exclude_none=True),
+            "synthesis_href": synthesis_href}
 
 
 # ---------------------------------------------------------------- pages

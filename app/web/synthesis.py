@@ -232,14 +232,15 @@ def _view(req: RuleSynthesisRequest, si, res) -> dict:
     exact = np.asarray(cols[f"exact_{req.target}"], dtype=float)[ok]
     rule = np.asarray(cols[f"rule_{req.target}"], dtype=float)[ok]
     err = np.asarray(cols["rule_error_percent"], dtype=float)[ok]
-    step = max(1, exact.size // PLOT_POINTS)
+    # a random subset for the scatter plots (a strided subset of a Sobol sequence is itself structured)
+    pick = np.sort(np.random.default_rng(0).choice(exact.size, min(exact.size, PLOT_POINTS), replace=False))
     unit = "MN m" if req.target == "moment_peak_mnm" else "MN"
     lo, hi = float(np.min(exact)), float(np.max(exact))
     line = [lo, hi]
     figs = [{"id": "fig-rule-vs-exact",
-             "caption": f"The fitted rule against the exact solution ({exact[::step].size} of {exact.size} samples); "
+             "caption": f"The fitted rule against the exact solution ({exact[pick].size} of {exact.size} samples); "
                         "solid: rule = exact, dashed: ±5 %.",
-             "svg": panels_svg([Panel((Series(exact[::step], rule[::step], "samples", ".", color="C0"),
+             "svg": panels_svg([Panel((Series(exact[pick], rule[pick], "samples", ".", color="C0"),
                                        Series(line, line, "rule = exact", "-", color="0.2"),
                                        Series(line, [v * 1.05 for v in line], "+5 %", "--", color="C3"),
                                        Series(line, [v * 0.95 for v in line], "-5 %", "--", color="C3")),
@@ -260,9 +261,9 @@ def _view(req: RuleSynthesisRequest, si, res) -> dict:
     labels = {r[0]: (r[1], r[2]) for r in RANGE_ROWS}
     for p in inputs:
         x = np.asarray(cols[p], dtype=float)[ok]
-        ser = [Series(x[::step], err[::step], "rule", ".", color="C0")]
+        ser = [Series(x[pick], err[pick], "rule", ".", color="C0")]
         if e61 is not None:
-            ser.append(Series(x[::step], e61[::step], "eq 61", ".", color="C3"))
+            ser.append(Series(x[pick], e61[pick], "eq 61", ".", color="C3"))
         name, u = labels[p]
         panels.append(Panel(tuple(ser), f"{name} [{u}]", "error [%]", p, hlines=(0.0, -5.0, 5.0)))
     figs.append({"id": "fig-error-vs-inputs", "caption": "The error against each sampled input (rule, and eq 61).",
@@ -329,8 +330,7 @@ def design_floe_link(case: dict, d_min_m: float, design_diameter_m: float) -> st
 
     params = {"case_source": "json", "case_json": json.dumps(case, separators=(",", ":")),
               "r.ice.floe.diameter_m.min": f"{d_min_m:.6g}", "r.ice.floe.diameter_m.max": f"{design_diameter_m:.6g}",
-              "r.ice.floe.diameter_m.log": "on", "r.ice.kappa.min": "", "r.ice.kappa.max": "",
-              "r.speed_kn.min": "2", "r.speed_kn.max": "10"}
+              "r.ice.floe.diameter_m.log": "on", "r.speed_kn.min": "2", "r.speed_kn.max": "10"}
     return "/rules/synthesis?" + urlencode(params) + "&terms=speed_m_s&terms=floe_mass_factor"
 
 
