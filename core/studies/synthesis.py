@@ -75,6 +75,9 @@ TARGETS = ("fmax_normal_n", "fmax_vertical_n", "moment_peak_nm")
 TERMS = ("kappa", "sin_stem_angle", "tan_stem_angle", "displacement_buoyancy", "speed_m_s", "mass_ratio",
          "floe_mass_factor", "hull_stiffness_lambda", "length_m")
 SAMPLINGS = ("sobol", "lhs", "random")
+#: eq 61 (core.headon.rule.rule_fmax_n) in the terms of this module: 0.766 kappa^0.4 sin^0.2 beta sqrt(M rho_w g Awp) v
+EQ61_COEFFICIENT = 0.766
+EQ61_EXPONENTS = {"kappa": 0.4, "sin_stem_angle": 0.2, "displacement_buoyancy": 0.5, "speed_m_s": 1.0}
 _PARAM_FIELDS = ("length_m", "mass_kg", "waterplane_area_m2", "stem_angle_rad", "waterline_angle_rad", "keq_n_m",
                  "speed_m_s", "friction", "added_mass_surge", "added_mass_heave", "pitch_gyradius",
                  "waterplane_gyradius", "hull_stiffness_lambda")
@@ -641,7 +644,7 @@ def _check_spread(terms, log_values, lmin, lmax) -> None:
 
 
 __all__ = [
-    "BLOCK", "MAX_SAMPLES", "SAMPLINGS", "TARGETS", "TERMS", "VARIABLES", "Eq61Comparison", "ErrorPercentiles",
+    "BLOCK", "EQ61_COEFFICIENT", "EQ61_EXPONENTS", "MAX_SAMPLES", "SAMPLINGS", "TARGETS", "TERMS", "VARIABLES", "Eq61Comparison", "ErrorPercentiles",
     "ExactBatch", "Range", "SynthesisCancelled", "SynthesisResult", "case_batch", "draw_samples", "evaluate_exact",
     "floe_mass_kg", "format_formula", "rule_value", "sample_blocks", "synthesize_rule", "term_values", "validate_ranges",
 ]
