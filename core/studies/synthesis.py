@@ -75,7 +75,7 @@ TARGETS = ("fmax_normal_n", "fmax_vertical_n", "moment_peak_nm")
 TERMS = ("kappa", "sin_stem_angle", "tan_stem_angle", "displacement_buoyancy", "speed_m_s", "mass_ratio",
          "floe_mass_factor", "hull_stiffness_lambda", "length_m")
 SAMPLINGS = ("sobol", "lhs", "random")
-#: eq 61 (core.headon.rule.rule_fmax_n) in the terms of this module: 0.766 kappa^0.4 sin^0.2 beta sqrt(M rho_w g Awp) v
+#: eq 61 (core.headon.one_line.one_line_fmax_n) in the terms of this module: 0.766 kappa^0.4 sin^0.2 beta sqrt(M rho_w g Awp) v
 EQ61_COEFFICIENT = 0.766
 EQ61_EXPONENTS = {"kappa": 0.4, "sin_stem_angle": 0.2, "displacement_buoyancy": 0.5, "speed_m_s": 1.0}
 _PARAM_FIELDS = ("length_m", "mass_kg", "waterplane_area_m2", "stem_angle_rad", "waterline_angle_rad", "keq_n_m",
