@@ -10,6 +10,7 @@ from typing import Annotated
 from fastapi import Depends, Header, HTTPException, Request
 
 from app.jobs.service import JobService
+from app.services.cases import CaseStore, case_store_for
 from app.settings import Settings, get_settings
 
 SettingsDep = Annotated[Settings, Depends(get_settings)]
@@ -36,3 +37,11 @@ def job_service(request: Request) -> JobService:
 
 Owner = Annotated[str, Depends(job_owner)]
 Jobs = Annotated[JobService, Depends(job_service)]
+
+
+def case_store(settings: SettingsDep):
+    """The case store (app.services.cases) in the job database's file."""
+    return case_store_for(settings.job_db)
+
+
+Cases = Annotated[CaseStore, Depends(case_store)]

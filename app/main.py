@@ -13,6 +13,7 @@ from starlette.middleware.trustedhost import TrustedHostMiddleware
 from app import __version__
 from app.api import headon, numerical, rules, shoulder, studies
 from app.api import jobs as jobs_api
+from app.api import cases as cases_api
 from app.jobs.service import job_service_lifespan
 from app.docs import mount_docs
 from app.errors import COMMON_RESPONSES, HANDLED, arithmetic_handler, http_exception_handler, physical_input_handler
@@ -21,6 +22,7 @@ from app.settings import get_settings
 from app.web import jobs as web_jobs
 from app.web import routes as web_routes
 from app.web import studies as web_studies
+from app.web import cases as web_cases
 from app.web.templating import STATIC_URL, static_files
 
 DESCRIPTION = """
@@ -63,6 +65,8 @@ def create_app() -> FastAPI:
     app.include_router(web_jobs.router)
     app.include_router(rules.router)
     app.include_router(studies.router)
+    app.include_router(cases_api.router)
+    app.include_router(web_cases.router)
     app.mount(STATIC_URL, static_files(), name="web_static")  # the pages' CSS and JS (app/web/static)
 
     @app.get("/healthz", operation_id="healthz", tags=["service"])

@@ -24,6 +24,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from app.db import migrate
+
 STATUSES = ("queued", "running", "succeeded", "failed", "cancelled")
 ACTIVE = ("queued", "running")
 COMPRESS_ABOVE_BYTES = 16_384
@@ -121,8 +123,7 @@ class JobStore:
         self._local = threading.local()
         c = self._conn()
         c.execute("PRAGMA journal_mode=WAL")
-        c.executescript(SCHEMA)
-        self._migrate(c)
+        migrate(c, "jobs", MIGRATIONS)
 
     @staticmethod
     def _migrate(c: sqlite3.Connection) -> None:
@@ -295,3 +296,9 @@ class _Immediate:
     def __exit__(self, et, ev, tb):
         self.c.execute("COMMIT" if et is None else "ROLLBACK")
         return False
+
+
+#: versioned schema steps of the jobs tables (app.db): 1 the v0.1 tables (a no-op on a database
+#: that predates the migration table), 2 the columns such an older database lacks. New changes are
+#: new steps, never edits of these.
+MIGRATIONS = ((1, SCHEMA), (2, JobStore._migrate))

@@ -22,9 +22,29 @@ def run_headon(req: HeadOnRequest) -> HeadOnSolution:
     return solve_headon(inp.params, crushing=inp.crushing, mass_distribution=inp.mass_distribution, table=inp.table)
 
 
+#: bow rise [m] and pitch [deg] beyond which the linear model (constant waterplane, small angles) is stretched
+LINEAR_BOW_RISE_M = 3.0
+LINEAR_PITCH_DEG = 3.0
+
+
+def motion_warnings(out: dict) -> list[str]:
+    """Warnings an engineer must see about the ship motions of a solved case (issue 14)."""
+    th = out["time_history"]
+    rise = max(abs(v) for v in th["bow_heave_m"]) if th["bow_heave_m"] else 0.0
+    pitch = max(abs(v) for v in th["pitch_deg"]) if th["pitch_deg"] else 0.0
+    if rise > LINEAR_BOW_RISE_M or pitch > LINEAR_PITCH_DEG:
+        return [f"the bow rises {rise:.2f} m and the ship pitches {pitch:.2f} deg during the contact: beyond about "
+                f"{LINEAR_BOW_RISE_M:g} m / {LINEAR_PITCH_DEG:g} deg the linear model (constant waterplane, small "
+                "angles, contact on the same bow section, docs/theory.md §2) no longer covers the motion; treat the "
+                "loads as indicative"]
+    return []
+
+
 def headon(req: HeadOnRequest) -> dict:
     """The result dict of ``POST /api/v1/headon`` (before its response model)."""
-    return headon_result(req, run_headon(req))
+    out = headon_result(req, run_headon(req))
+    out["warnings"] = list(out["warnings"]) + motion_warnings(out)
+    return out
 
 
 def headon_json(req: HeadOnRequest) -> dict:

@@ -15,10 +15,10 @@ from app.schemas.headon import HeadOnRequest
 from app.schemas.numerical import NumericalRequest
 from app.schemas.rules import PolarClassRequest
 from app.services.headon import headon_json
-from app.services.numerical import numerical_result, pressure_law, run_numerical
+from app.services.numerical import numerical_result, run_numerical
 from app.services.rules import polar_class_loads
 from core.constants import MN
-from core.headon.numerical import PressureLaw, c2_study
+from core.headon.numerical import c2_study
 from core.headon.system import PhysicalInputError
 from core.rules import RULE_REVISION, RULE_VERIFIED, RuleInputError
 
@@ -26,8 +26,6 @@ log = logging.getLogger(__name__)
 
 #: C2 values of the C2 study (report Figs 38-39)
 C2_VALUES = tuple(float(c) for c in np.round(np.linspace(0.0, 0.9, 7), 6))
-#: C1 of the C2 study when the case gives its ice by keq or kappa [MPa]
-DEFAULT_C1_MPA = 3.0
 #: history points of the numerical runs on the report: irreversible crushing bounces on the elastic ice
 #: spring (period ~0.1 s for M.V. ARCTIC), which 201 points alias; Fmax does not depend on the sampling
 HISTORY_POINTS = 2001
@@ -73,13 +71,14 @@ def numerical_section(req: HeadOnRequest) -> dict:
     if params is None or law is None:
         return out
     ice = req.ice
+    # the C2 study varies C2 around the very law of the numerical runs: the case's C1, or, when the case
+    # gives its ice by keq or kappa, the C1 of the linear C2 = 0.5 law that reproduces its keq (eq 38)
+    study_law = law
     if ice.pressure_c1_mpa is not None:
-        study_law = pressure_law(numerical_request(req, "irreversible"), params)
         out["c1_note"] = f"C1 = {ice.pressure_c1_mpa:g} MPa of the case"
     else:
-        study_law = PressureLaw(c1_pa=DEFAULT_C1_MPA * MN, c2=0.5, elastic_stiffness_n_m=ice.elastic_stiffness_mn_m * MN)
-        out["c1_note"] = (f"C1 = {DEFAULT_C1_MPA:g} MPa assumed (the case gives its ice by "
-                          f"{'keq' if ice.equivalent_stiffness_mn_m is not None else 'κ'}, not by C1)")
+        out["c1_note"] = (f"C1 = {float(law.c1_pa) / MN:.4g} MPa, the C1 that reproduces the case's "
+                          f"{'keq' if ice.equivalent_stiffness_mn_m is not None else 'κ'} at C2 = 0.5 (eq 38)")
     out["c1_mpa"] = float(study_law.c1_pa) / MN
     out["elastic_stiffness_mn_m"] = float(study_law.elastic_stiffness_n_m) / MN
     try:

@@ -175,8 +175,11 @@ def default_state() -> FormState:
 # ---------------------------------------------------------------- form strings -> JSON payload
 
 def _number(text: str):
+    t = text.strip()
+    if re.fullmatch(r"[+-]?\d+,\d+", t):  # a decimal comma (3,5) is read as 3.5
+        t = t.replace(",", ".")
     try:
-        v = float(text)
+        v = float(t)
     except ValueError:
         return text  # pydantic (strict) rejects the string with its own message
     return v if math.isfinite(v) else text

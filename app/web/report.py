@@ -271,23 +271,23 @@ def _plots(result: dict, rules: dict | None = None) -> list[dict]:
     rule_shear, rule_moment, rule_note = _rule_series(result, rules)
     figs.append({"id": "fig-girder",
                  "caption": f"Hull girder envelopes over the contact ({g['mass_distribution']} distribution), "
-                            f"x'/L from the stern (0) to the bow (1); {res}.{rule_note}",
+                            f"x'/L from the stern (0) to the bow (1); {res}.{rule_note} {SIGN_CONVENTION}",
                  "svg": panels_svg([
                      Panel((Series(x, g["shear_max_mn"], "max", color="C0"), Series(x, g["shear_min_mn"], "min", "--", color="C0"),
                             *rule_shear),
                            "x'/L", "shear Q [MN]", "Shear force envelope"),
                      Panel((Series(x, g["moment_max_mnm"], "max", color="C3"), Series(x, g["moment_min_mnm"], "min", "--", color="C3"),
                             *rule_moment),
-                           "x'/L", "moment M [MNm]", "Bending moment envelope", vlines=(g["peak_moment_x_over_l"],)),
+                           "x'/L", "moment M [MNm] (+ hog, − sag)", "Bending moment envelope", vlines=(g["peak_moment_x_over_l"],)),
                  ], columns=2, panel_height_in=2.6)})
     stations = g.get("station_histories") or []
     if stations:
-        figs.append({"id": "fig-stations", "caption": "Shear force and bending moment histories at the requested stations.",
+        figs.append({"id": "fig-stations", "caption": "Shear force and bending moment histories at the requested stations. " + SIGN_CONVENTION,
                      "svg": panels_svg([
                          Panel(tuple(Series(t, s["shear_mn"], f"x'/L = {s['x_over_l']:g}") for s in stations),
                                "time [s]", "shear Q [MN]", "Shear at stations"),
                          Panel(tuple(Series(t, s["moment_mnm"], f"x'/L = {s['x_over_l']:g}") for s in stations),
-                               "time [s]", "moment M [MNm]", "Moment at stations"),
+                               "time [s]", "moment M [MNm] (+ hog, − sag)", "Moment at stations"),
                      ], columns=2, panel_height_in=2.5)})
     return figs
 
@@ -374,20 +374,72 @@ def report_context(req: HeadOnRequest, result: dict, *, extra_columns=None, extr
 
 
 
-def render_report(req: HeadOnRequest, base_url: str = "", options=None) -> str:
-    """The HTML report of a case (solve errors propagate: PhysicalInputError, ArithmeticError)."""
+#: the method documents the report cites, served read-only at /docs/methods/<name> (app/web/methods -> docs/)
+METHOD_DOCS = (("theory.md", "Theory notes (docs/theory.md)"), ("api.md", "API reference (docs/api.md)"),
+               ("equations.md", "Equation index (docs/equations.md)"))
+
+#: the hull girder sign convention, stated beside every moment and shear plot and table
+SIGN_CONVENTION = ("Sign convention: M > 0 hogging (deck in tension), M < 0 sagging (deck in compression); "
+                   "Q > 0 when the resultant of the loads forward of the station acts downward. The upward bow "
+                   "ice force sags the girder, so the governing side of the moment envelope is its minimum.")
+
+
+def case_options(options: dict):
+    """The report's PageOptions of a case's ``options`` (CaseOptions as stored)."""
+    from app.web.sections import PageOptions
+
+    return PageOptions(polar_class=options.get("polar_class", "none"),
+                       numerical=options.get("numerical", "none") != "none" or bool(options.get("c2_study")))
+
+
+def case_downloads(case: dict) -> list[dict]:
+    stem = f"{case['id']}-r{case['revision']}"
+    q = f"?revision={case['revision']}"
+    return [{"name": "case file (input JSON)", "file": f"{stem}-input.json", "href": f"/cases/{case['id']}/input.json{q}"},
+            {"name": "results CSV", "file": f"{stem}-result.csv", "href": f"/cases/{case['id']}/result.csv{q}"},
+            {"name": "report PDF", "file": f"{stem}-report.pdf", "href": f"/cases/{case['id']}/report.pdf{q}"}]
+
+
+def results_csv(result: dict) -> str:
+    """The results table (key, quantity, value, unit) followed by the girder envelopes."""
+    buf = io.StringIO()
+    w = csv.writer(buf, lineterminator="\n")
+    w.writerow(["key", "quantity", "value", "unit"])
+    for key, label, _symbol, unit, get in RESULT_ROWS:
+        v = get(result)
+        w.writerow([key, label, "" if v is None else repr(float(v)), unit])
+    w.writerow([])
+    return buf.getvalue() + envelopes_csv(result)
+
+
+def report_data(req: HeadOnRequest, options=None):
     from app.services.report import headon_report
+    from app.web.sections import PageOptions
+
+    options = options or PageOptions()
+    return headon_report(req, options.polar_class, options.numerical)
+
+
+def render_report(req: HeadOnRequest, base_url: str = "", options=None, *, case: dict | None = None,
+                  history: list[dict] | None = None, build: dict | None = None, data=None, pdf: bool = False) -> str:
+    """The HTML report of a case (solve errors propagate: PhysicalInputError, ArithmeticError).
+    With ``case`` (a saved revision) it carries the title block, revision history and build identity."""
     from app.web.sections import PageOptions, rule_column
     from app.web.templating import render_text
 
     options = options or PageOptions()
-    data = headon_report(req, options.polar_class, options.numerical)
+    data = data or report_data(req, options)
     rules = data.rules
     columns = [rule_column(rules)] if rules and "longitudinal" in rules else []
     ctx = report_context(req, data.result, options=options, rules=rules, numerical=data.numerical,
                          extra_columns=columns)
     ctx["share_url"] = base_url.rstrip("/") + ctx["share_path"]
+    ctx.update(case=case, history=history or [], build=build, pdf=pdf, method_docs=METHOD_DOCS,
+               sign_convention=SIGN_CONVENTION)
+    if case is not None:
+        ctx["downloads"] = case_downloads(case)
+        ctx["form_path"] = f"/cases/{case['id']}/edit"
     return render_text("report.html", **ctx)
 
 
-__all__ = ["RESULT_ROWS", "envelopes_csv", "fmt", "histories_csv", "render_report", "report_context"]
+__all__ = ["METHOD_DOCS", "RESULT_ROWS", "SIGN_CONVENTION", "case_downloads", "case_options", "results_csv", "envelopes_csv", "fmt", "histories_csv", "render_report", "report_context"]
