@@ -22,7 +22,14 @@ ENV PYTHONDONTWRITEBYTECODE=1 \
     FMAX_HOST=0.0.0.0 \
     FMAX_DATA_DIR=/var/lib/fmax
 
+ARG FMAX_BUILD_COMMIT=unknown
+ENV FMAX_BUILD_COMMIT=$FMAX_BUILD_COMMIT
+
 WORKDIR /srv/fmax
+# WeasyPrint (the report PDF) needs pango and its fonts
+# hadolint ignore=DL3008
+RUN apt-get update && apt-get install -y --no-install-recommends libpango-1.0-0 libpangoft2-1.0-0 libharfbuzz-subset0 fonts-dejavu-core \
+    && rm -rf /var/lib/apt/lists/*
 RUN useradd --system --uid 10001 --home-dir /srv/fmax --shell /usr/sbin/nologin fmax \
     && mkdir -p /var/lib/fmax && chown fmax /var/lib/fmax
 

@@ -49,7 +49,7 @@ def create_app() -> FastAPI:
     app.add_middleware(ObservabilityMiddleware, timeout_s=settings.request_timeout_s)
     if settings.cors_origins:
         app.add_middleware(CORSMiddleware, allow_origins=settings.split(settings.cors_origins),
-                           allow_methods=["GET", "POST", "DELETE"], allow_headers=["content-type", "x-api-key"])
+                           allow_methods=["GET", "POST", "PUT", "DELETE"], allow_headers=["content-type", "x-api-key"])
     app.add_middleware(TrustedHostMiddleware, allowed_hosts=settings.split(settings.allowed_hosts) or ["*"])
     mount_docs(app)
     for exc in HANDLED:

@@ -20,7 +20,7 @@ from app.web.sections import POLAR_CHOICES
 
 STATIC_URL = "/static/web"  #: where ``static_files()`` is mounted
 #: media types pinned (the platform's mime table varies: python:3.11-slim says application/javascript)
-MEDIA_TYPES = {".js": "text/javascript; charset=utf-8", ".css": "text/css; charset=utf-8"}
+MEDIA_TYPES = {".js": "text/javascript; charset=utf-8", ".css": "text/css; charset=utf-8", ".svg": "image/svg+xml"}
 
 env = Environment(loader=PackageLoader("app.web", "templates"), autoescape=True, undefined=StrictUndefined,
                   trim_blocks=True, lstrip_blocks=True)
