@@ -14,6 +14,7 @@ from app import __version__
 from app.api import headon, numerical, rules, shoulder, studies
 from app.api import jobs as jobs_api
 from app.api import synthesis as synthesis_api
+from app.api import cases as cases_api
 from app.jobs.service import job_service_lifespan
 from app.docs import mount_docs
 from app.errors import COMMON_RESPONSES, HANDLED, arithmetic_handler, http_exception_handler, physical_input_handler
@@ -23,6 +24,7 @@ from app.web import jobs as web_jobs
 from app.web import routes as web_routes
 from app.web import studies as web_studies
 from app.web import synthesis as web_synthesis
+from app.web import cases as web_cases
 from app.web.templating import STATIC_URL, static_files
 
 DESCRIPTION = """
@@ -49,7 +51,7 @@ def create_app() -> FastAPI:
     app.add_middleware(ObservabilityMiddleware, timeout_s=settings.request_timeout_s)
     if settings.cors_origins:
         app.add_middleware(CORSMiddleware, allow_origins=settings.split(settings.cors_origins),
-                           allow_methods=["GET", "POST", "DELETE"], allow_headers=["content-type", "x-api-key"])
+                           allow_methods=["GET", "POST", "PUT", "DELETE"], allow_headers=["content-type", "x-api-key"])
     app.add_middleware(TrustedHostMiddleware, allowed_hosts=settings.split(settings.allowed_hosts) or ["*"])
     mount_docs(app)
     for exc in HANDLED:
@@ -67,6 +69,8 @@ def create_app() -> FastAPI:
     app.include_router(studies.router)
     app.include_router(synthesis_api.router)
     app.include_router(web_synthesis.router)
+    app.include_router(cases_api.router)
+    app.include_router(web_cases.router)
     app.mount(STATIC_URL, static_files(), name="web_static")  # the pages' CSS and JS (app/web/static)
 
     @app.get("/healthz", operation_id="healthz", tags=["service"])
