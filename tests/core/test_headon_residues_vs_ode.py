@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from scipy.integrate import solve_ivp
+from scipy.integrate import quad, solve_ivp
 
 from core.constants import BEAM_ROOTS, G, RHO_W
 from core.headon.analytical import solve_headon
@@ -19,8 +19,11 @@ from core.headon.system import FloeParams
 from tests.conftest import arctic
 
 
-def ode_force_history(p, t_eval):
-    """Integrate the ram ODEs directly; returns F_n(t) [N], heave [m], pitch [rad]."""
+def ode_force_history(p, t_eval, mode_bow_shape=None):
+    """Integrate the ram ODEs directly; returns F_n(t) [N], heave [m], pitch [rad].
+
+    ``mode_bow_shape`` (dimensionless W_n at the bow, unit modal mass) replaces the uniform beam's
+    +-2 when the modes are not the uniform ones."""
     L, M, awp, beta = p.length_m, p.mass_kg, p.waterplane_area_m2, p.stem_angle_rad
     mu, dx, dz, keq, v = p.friction, p.added_mass_surge, p.added_mass_heave, p.keq_n_m, p.speed_m_s
     g1, g2 = np.cos(beta) - mu * np.sin(beta), np.sin(beta) + mu * np.cos(beta)
@@ -31,6 +34,8 @@ def ode_force_history(p, t_eval):
     nm = p.bending_modes
     # bow value of the mass-normalised free-free modes: +-2 / sqrt(M (1+dz)), sign (-1)^(n+1)
     wnc = np.array([2.0 * (-1) ** (n + 1) for n in range(1, nm + 1)]) / np.sqrt(mz)
+    if mode_bow_shape is not None:
+        wnc = np.asarray(mode_bow_shape, dtype=float) / np.sqrt(mz)
     wn2 = np.array([p.hull_stiffness_lambda * omega2 * (BEAM_ROOTS[n] / BEAM_ROOTS[0]) ** 4 for n in range(nm)])
     floe = p.floe
     if floe is not None:
@@ -131,3 +136,61 @@ def test_consistent_distribution_shear_and_moment_vanish_at_both_ends(case):
     assert env.stern_moment_residual_nm <= 0.01 * env.peak_moment_nm
     assert max(abs(env.moment_max[-1]), abs(env.moment_min[-1])) <= 0.01 * env.peak_moment_nm
     assert -env.shear_min[-1] == pytest.approx(sol.fmax_vertical_n, rel=1e-3)
+
+
+def consistent_bow_values(r_th: float, n_modes: int) -> np.ndarray:
+    """Bow values of the consistent-mass modes, built here with scipy quad (not Simpson, not
+    core.headon.modes): mass m(u)/m0 = 1 + c P2(u), u = 2 x'/L - 1, c = 5 (R_th^2 - 1)/2 (THEORY
+    section 3); uniform-beam shapes W_n (eqs 22-28, written out here) Gram-Schmidt-orthogonalised
+    in the m-weighted inner product against rigid heave, rigid pitch and the lower modes, unit
+    modal mass int m/m0 W^2 dx' = 1. Returns W_n(x' = L)."""
+    c = 2.5 * (r_th**2 - 1.0)
+
+    def mass(x):
+        u = 2 * x - 1
+        return 1 + c * (3 * u * u - 1) / 2
+
+    def beam(n):
+        bl = BEAM_ROOTS[n - 1]
+        s_n = (np.cosh(bl) - np.cos(bl)) / (np.sinh(bl) - np.sin(bl))
+        return lambda x: np.cos(bl * x) + np.cosh(bl * x) - s_n * (np.sin(bl * x) + np.sinh(bl * x))
+
+    def dot(f, g):
+        return quad(lambda x: mass(x) * f(x) * g(x), 0.0, 1.0, epsabs=1e-12, epsrel=1e-12, limit=200)[0]
+
+    basis = []  # list of (callable) orthonormal functions
+
+    def orthonormalise(f):
+        coeffs = [(u, dot(f, u)) for u in basis]
+        g = lambda x, f=f, coeffs=coeffs: f(x) - sum(a * u(x) for u, a in coeffs)  # noqa: E731
+        norm = np.sqrt(dot(g, g))
+        return lambda x, g=g, norm=norm: g(x) / norm
+
+    for f in (lambda x: 1.0 + 0 * x, lambda x: x - 0.5):
+        basis.append(orthonormalise(f))
+    bow = []
+    for n in range(1, n_modes + 1):
+        w = orthonormalise(beam(n))
+        basis.append(w)
+        bow.append(w(1.0))
+    return np.array(bow)
+
+
+@pytest.mark.parametrize("r_th, n_modes", [(0.83, 1), (0.83, 3), (1.2, 2)])
+def test_consistent_mass_modes_equal_an_independent_ode(r_th, n_modes):
+    """THEORY section 3's default consistent mass distribution: the residue solution with the
+    consistent modes equals a direct solve_ivp integration of the same equations whose mode bow
+    values come from consistent_bow_values (quad Gram-Schmidt, written here). Tolerance 1e-6 of
+    Fmax over the contact (observed <= 7e-9; bow values agree to 2e-7 with the product's 201-point
+    Simpson quadrature). The uniform-mode ODE differs by 2-6 %, so the check has teeth."""
+    p = arctic(pitch_gyradius=r_th, bending_modes=n_modes, kappa=0.5)
+    sol = solve_headon(p, mass_distribution="consistent")
+    bow = consistent_bow_values(r_th, n_modes)
+    assert np.allclose(sol.system.mode_bow_value[0] * np.sqrt(p.mass_kg * (1 + p.added_mass_heave)), bow, rtol=1e-6)
+    t = np.linspace(0.0, sol.contact_duration_s, 300)
+    f_ode, _, _ = ode_force_history(p, t, mode_bow_shape=bow)
+    f = sol.history_at(t)["normal_force_n"]
+    assert np.max(np.abs(f - f_ode)) / sol.fmax_n < 1e-6
+    # and the consistent modes do change the answer: the uniform-mode ODE differs by more than 1 %
+    f_uni, _, _ = ode_force_history(p, t)
+    assert np.max(np.abs(f - f_uni)) / sol.fmax_n > 1e-2
