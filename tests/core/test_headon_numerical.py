@@ -88,7 +88,9 @@ def test_rk4_converges_to_adaptive(c2, min_ratio):
     """RK4 against the adaptive solution (rtol 1e-12): M.V. ARCTIC, one mode, two-way. The error in
     F(t) over the contact falls monotonically with dt and is below 1e-4 of Fmax at the finest dt (the
     Fmax error too). C2 = 0.5 (smooth): about 16x per halving (fourth order); C2 = 0.3: F ~ delta^1.4
-    is not smooth at the first touch, so the observed order drops to about 2.5 (ratio ~6)."""
+    is not smooth at the first touch, so the observed order drops to about 2.5 (ratio ~6). The time
+    of max and the contact end agree with the adaptive solver's events to 1e-2 of a step.
+    (Irreversible crushing is not used: its several near-equal humps let the time of max jump.)"""
     params, law = arctic(), PressureLaw(c1_pa=C1, c2=c2)
     ref = simulate_ram(params, law, crushing="two-way", rtol=1e-12)
     t_fast = float(fastest_period_s(build_dof(params), law.elastic_stiffness_n_m)[0])
@@ -96,9 +98,14 @@ def test_rk4_converges_to_adaptive(c2, min_ratio):
     f_ref = ref.history_at(t)["normal_force_n"]
     errs, ferrs = [], []
     for m in (20, 40, 80):
-        r = simulate_ram(params, law, crushing="two-way", method="rk4", dt_s=t_fast / m)
+        dt = t_fast / m
+        r = simulate_ram(params, law, crushing="two-way", method="rk4", dt_s=dt)
         errs.append(np.max(np.abs(r.history_at(t)["normal_force_n"] - f_ref)) / ref.fmax_n)
         ferrs.append(abs(r.fmax_n - ref.fmax_n) / ref.fmax_n)
+        # the clock of the steps: time of max and contact end (Hermite-refined inside a step) agree
+        # with the adaptive events to 1e-2 of a step (observed <= 3e-6 dt); one step late fails.
+        assert abs(r.time_of_max_s - ref.time_of_max_s) < 1e-2 * dt, (m, r.time_of_max_s, ref.time_of_max_s)
+        assert abs(r.contact_end_s - ref.contact_end_s) < 1e-2 * dt, (m, r.contact_end_s, ref.contact_end_s)
     print(f"RK4 convergence C2 = {c2} (steps per period, F(t) error, Fmax error):",
           [(m, f"{e:.3g}", f"{fe:.3g}") for m, e, fe in zip((20, 40, 80), errs, ferrs)])
     assert all(e1 < e0 for e0, e1 in zip(errs, errs[1:]))

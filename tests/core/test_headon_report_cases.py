@@ -77,12 +77,15 @@ def test_geosim_exponents_fig21():
     assert m_exp == pytest.approx(2.7, abs=0.15)
 
 
-def test_friction_study_fig16_magnitude():
-    """Fig 16: mu changes the force by about 10 % per 0.1; eq 13 as printed gives a decrease (section 9)."""
-    f = [fmax_mn(arctic(friction=mu)) for mu in (0.0, 0.1, 0.2)]
-    per_step = np.diff(f) / np.array(f[:-1])
-    assert np.all(per_step < 0)  # eq 13: friction opposes the bow riding up
-    assert np.all(np.abs(per_step) > 0.03) and np.all(np.abs(per_step) < 0.2)
+def test_friction_study_fig16_vertical_force_falls_10_percent_per_0_1():
+    """Fig 16 / THEORY section 8: mu changes the (vertical) bow force by about 10 % per 0.1 in mu;
+    eq 13 as printed gives a decrease (THEORY section 9). The vertical force F_z = G_mu1 F_n is the
+    quantity: observed -9.6 % and -10.2 % per step; window -13 % .. -7 %. A sign error in G_mu1
+    gives about -1 %, one in G_mu2 gives +2 % .. +8 %: both fail. (The normal force alone moves
+    about -4 % per step and a G_mu1 sign error still moves it -6 %, so it cannot tell them apart.)"""
+    fz = [solve_headon(arctic(friction=mu), mass_distribution="uniform").fmax_vertical_n for mu in (0.0, 0.1, 0.2)]
+    per_step = np.diff(fz) / np.array(fz[:-1])
+    assert np.all(per_step > -0.13) and np.all(per_step < -0.07), per_step
 
 
 def test_hull_stiffness_study_fig18_negligible():

@@ -369,24 +369,8 @@ from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 
-@settings(max_examples=60, deadline=None)
-@given(
-    L=st.floats(50, 300),
-    a=st.floats(5, 85),
-    b=st.floats(5, 85),
-    h=st.floats(0.3, 10),
-    R=st.floats(5, 500),
-    v=st.floats(0.5, 10),
-    p=st.floats(20, 3000),
-)
-def test_popov_estimate_is_positive_and_monotone_in_speed_for_any_valid_case(L, a, b, h, R, v, p):
-    """For any valid input the 1D estimate is finite and positive and rises with speed."""
-    c = report_hull_case(L, a, b, h, R, v, p)
-    e1 = popov_estimate(c)
-    e2 = popov_estimate(report_hull_case(L, a, b, h, R, 1.1 * v, p))
-    assert math.isfinite(e1.fmax_n) and e1.fmax_n > 0 and e1.time_of_max_s > 0
-    assert e2.fmax_n > e1.fmax_n
-    assert 0 < e1.effective_mass_kg < e1.ship_effective_mass_kg
+# The speed property of the 1D estimate (non-decreasing, strict until the area saturates at
+# h_l = R) is in test_popov_closed_forms.py.
 
 
 @settings(max_examples=40, deadline=None)

@@ -1,0 +1,123 @@
+"""The 1D energy (Popov) estimate and the RK4 clock, checked against closed forms (issue 18).
+
+Effective masses are evaluated here from THEORY-shoulder section 7 and the geometry description
+of THEORY section 7 (plate normal, floe placed touching at its top rim, ship and floe masses and
+inertias of eqs 71-74, 83-84), typed with plain numpy; tolerance 1e-9 relative.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from core.shoulder import popov_estimate, report_hull_case, simulate
+
+RHO_W, RHO_I = 1025.0, 900.0
+
+
+def hand_effective_masses(L, a_deg, b_deg, h, R, cb=0.8):
+    """(1/M_ship, 1/M_ice, v_n / v0) for the report hull (L/B 7.5, T = L/20), default options."""
+    a, b = math.radians(a_deg), math.radians(b_deg)
+    B, T = L / 7.5, L / 20.0
+    cwp = (1 + 2 * cb) / 3
+    kb = T * (5 / 6 - cb / (3 * cwp))  # Morrish
+    kg = (kb + T) / 2
+    m = RHO_W * cb * L * B * T
+    i_roll, i_pitch, i_yaw = m * (0.25 * B) ** 2, m * (0.25 * L) ** 2, m * (0.25 * L) ** 2  # eqs 72-74
+    n = np.array([math.sin(a) * math.cos(b), math.cos(a) * math.cos(b), -math.sin(b)])
+    # impact point: port waterline, 0.75 of the half-beam from the stem; contact at the floe top
+    y_c = 0.75 * B / 2
+    p = np.array([L / 2 - y_c / math.tan(a), y_c, T - kg])
+    e_f = np.array([math.sin(b) * math.sin(a), math.sin(b) * math.cos(a), math.cos(b)])  # up the frame line
+    freeboard = h * (1 - RHO_I / RHO_W)
+    c0 = p + freeboard / math.cos(b) * e_f
+    lam = np.cross(c0, n)
+    inv_ship = (n[0] ** 2 / (1.1 * m) + n[1] ** 2 / (2.0 * m) + n[2] ** 2 / (1.5 * m)
+                + lam[0] ** 2 / (1.2 * i_roll) + lam[1] ** 2 / (1.5 * i_pitch) + lam[2] ** 2 / (2.0 * i_yaw))
+    m_ice = math.pi * R * R * h * RHO_I  # eq 83
+    i_phi = 0.25 * R * R * m_ice * 1.5  # eq 84
+    e_u = np.array([math.sin(a), math.cos(a), 0.0])  # horizontal plate normal
+    e_phi = np.cross([0.0, 0.0, 1.0], e_u)
+    r_ice = c0 + R * e_u - np.array([0.0, 0.0, h / 2])  # floe CG: R inward, h/2 below its top
+    lam_phi = float(np.dot(np.cross(c0 - r_ice, n), e_phi))
+    inv_ice = float(np.dot(n, e_u)) ** 2 / (1.5 * m_ice) + n[2] ** 2 / (2.0 * m_ice) + lam_phi**2 / i_phi
+    return inv_ship, inv_ice, math.sin(a) * math.cos(b)
+
+
+@pytest.mark.parametrize("L, a, b, h, R, v", [(100, 40, 75, 3, 50, 5), (150, 30, 55, 10, 100, 5),
+                                             (75, 20, 30, 1, 10, 2), (200, 60, 80, 0.5, 400, 8)])
+def test_popov_effective_masses_and_energy_equal_hand_evaluation(L, a, b, h, R, v):
+    """THEORY-shoulder 7: 1/M_ship = l^2/(m Cx) + m_^2/(m Cy) + n_^2/(m Cz) + sum lambda^2/(I CI);
+    1/M_ice = (n.e_u)^2/(m_ice Cm_u) + n_z^2/(m_ice Cm_w) + lambda_Phi^2/I_Phi; M_e = 1/(sum);
+    E = 1/2 M_e v_n^2, v_n = v0 sin a cos b_n. Each at 1e-9 (ship and ice terms separately, so a
+    wrong ice term cannot hide behind the much smaller ship inverse mass)."""
+    inv_ship, inv_ice, vn_over_v = hand_effective_masses(L, a, b, h, R)
+    pe = popov_estimate(report_hull_case(L, a, b, h, R, v, 100))
+    assert abs(pe.ship_effective_mass_kg * inv_ship - 1) < 1e-9
+    assert abs(pe.ice_effective_mass_kg * inv_ice - 1) < 1e-9
+    me = 1 / (inv_ship + inv_ice)
+    assert abs(pe.effective_mass_kg / me - 1) < 1e-9
+    assert abs(pe.normal_speed_m_s / (v * vn_over_v) - 1) < 1e-12
+    assert abs(pe.energy_j / (0.5 * me * (v * vn_over_v) ** 2) - 1) < 1e-9
+
+
+def test_popov_fmax_for_the_power_law_limit_h_l_much_smaller_than_r():
+    """For h_l << R, eq 91 gives A ~ (4/3) sqrt(2R) h_l^1.5 / sin b_n, h_l = zeta / cos b_n, so the
+    energy integral closes: E = p k zeta^2.5 / 2.5, F = p k zeta^1.5 (k the area coefficient in
+    zeta). Fmax from that closed form and the hand effective mass agree with the estimate to 1e-4
+    (R = 5000 m; the neglected h_l/R term is ~1e-5)."""
+    L, a, b, h, R, v, p = 100, 40, 75, 3, 5000, 5, 100e3
+    inv_ship, inv_ice, vn_over_v = hand_effective_masses(L, a, b, h, R)
+    e = 0.5 / (inv_ship + inv_ice) * (v * vn_over_v) ** 2
+    cb, sb = math.cos(math.radians(b)), math.sin(math.radians(b))
+    k = (4 / 3) * math.sqrt(2 * R) / (cb**1.5 * sb)
+    zeta = (2.5 * e / (p * k)) ** (1 / 2.5)
+    pe = popov_estimate(report_hull_case(L, a, b, h, R, v, 100))
+    assert abs(pe.penetration_m / zeta - 1) < 1e-4
+    assert abs(pe.fmax_n / (p * k * zeta**1.5) - 1) < 1e-4
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    L=st.floats(50, 300),
+    a=st.floats(5, 85),
+    b=st.floats(5, 85),
+    h=st.floats(0.3, 10),
+    R=st.floats(5, 500),
+    v=st.floats(0.5, 10),
+    p=st.floats(20, 3000),
+)
+def test_popov_fmax_never_falls_with_speed_and_rises_until_the_area_saturates(L, a, b, h, R, v, p):
+    """The property the model really has: the energy is 1/2 M_e v_n^2 (exactly x1.21 for 1.1 v, the
+    masses do not depend on speed), and Fmax = p A(h_l) is non-decreasing in speed; it rises
+    strictly while the edge indentation at Fmax is below the floe radius, where eq 91's area is
+    clipped (A(h_l >= R) = (4/3) R^2 / sin b_n), so Fmax stops rising there (within 1e-12)."""
+    c1 = report_hull_case(L, a, b, h, R, v, p)
+    e1, e2 = popov_estimate(c1), popov_estimate(report_hull_case(L, a, b, h, R, 1.1 * v, p))
+    assert math.isfinite(e1.fmax_n) and e1.fmax_n > 0 and e1.time_of_max_s > 0
+    assert abs(e2.energy_j / e1.energy_j - 1.21) < 1e-9
+    assert e2.fmax_n >= e1.fmax_n * (1 - 1e-12)
+    a_cap = (4 / 3) * R * R / math.sin(math.radians(b))
+    assert e2.area_m2 <= a_cap * (1 + 1e-12)
+    assert (e2.fmax_n > e1.fmax_n) or (e1.edge_indentation_m >= R * (1 - 1e-9))
+    assert 0 < e1.effective_mass_kg < e1.ship_effective_mass_kg
+
+
+def test_rk4_clock_penetration_grows_as_v_n_t_from_the_first_step():
+    """RK4 time stamps: time_s is exactly k dt from 0; before the contact force matters the
+    penetration is the closing distance v_n t (run 1 of Table 6: zeta/(v_n t) = 1 within 1e-4 at
+    the first four steps; a clock one step off gives 0.5 at the first step). Fmax's time is the
+    time of the largest recorded force (short run, not decimated)."""
+    c = report_hull_case(100, 40, 75, 3, 50, 5, 100)
+    r = simulate(c, duration_s=0.5)
+    dt = 0.005
+    assert np.array_equal(r.time_s, np.arange(r.time_s.size) * dt)
+    vn = 5 * math.sin(math.radians(40)) * math.cos(math.radians(75))
+    ratio = r.penetration_m[1:5] / (vn * r.time_s[1:5])
+    assert np.all(np.abs(ratio - 1) < 1e-4), ratio
+    i = int(np.argmax(r.force_n))
+    assert r.time_of_max_s == r.time_s[i] and r.fmax_n == r.force_n[i]
