@@ -121,3 +121,77 @@ def test_rk4_clock_penetration_grows_as_v_n_t_from_the_first_step():
     assert np.all(np.abs(ratio - 1) < 1e-4), ratio
     i = int(np.argmax(r.force_n))
     assert r.time_of_max_s == r.time_s[i] and r.fmax_n == r.force_n[i]
+
+
+def _eq91_area(h_l, R, sin_b):
+    """Eq 91 typed here: A = (4/3) h_l sqrt(2 R h_l - h_l^2) / sin b_n, h_l clipped to [0, R]."""
+    h = min(max(h_l, 0.0), R)
+    return (4 / 3) * h * math.sqrt(max(2 * R * h - h * h, 0.0)) / sin_b
+
+
+def _eq93_area(h_l, phi, approach, sin_b):
+    """Eq 93 typed here: A = h_l^2 [tan(phi/2 + a) + tan(phi/2 - a)] / (2 sin b_n)."""
+    h = max(h_l, 0.0)
+    return h * h * (math.tan(phi / 2 + approach) + math.tan(phi / 2 - approach)) / (2 * sin_b)
+
+
+def _time_to_max_by_ode(me, vn, force):
+    """Integrate M_e zeta'' = -F(zeta), zeta(0) = 0, zeta'(0) = v_n to zeta' = 0 (solve_ivp)."""
+    from scipy.integrate import solve_ivp
+
+    ev = lambda t, y: y[1]  # noqa: E731
+    ev.terminal, ev.direction = True, -1
+    sol = solve_ivp(lambda t, y: [y[1], -force(y[0]) / me], (0, 100.0), [0.0, vn], events=ev, rtol=1e-12, atol=1e-14,
+                    method="DOP853")
+    return float(sol.t_events[0][0]), float(sol.y_events[0][0][0])
+
+
+@pytest.mark.parametrize(
+    "opts, label",
+    [(dict(), "circular, constant pressure"),
+     (dict(pressure_c1_pa=1.2e6, pressure_c2=0.3), "circular, C1 A^-C2"),
+     (dict(edge="angular", edge_angle_rad=math.radians(120), approach_angle_rad=math.radians(10)), "angular eq 93"),
+     (dict(edge="angular", pressure_c1_pa=1.0e6, pressure_c2=0.5), "angular, C2 = 0.5 (linear spring)"),
+     (dict(thickness_cap=True), "thickness cap strip")],
+)
+def test_popov_solves_its_energy_equation_for_every_contact_law(opts, label):
+    """For each contact law the estimate's zeta_m spends the energy, int_0^zeta_m F dzeta = E (quad
+    of the law typed here: eq 91 / eq 93 areas, p = p_cr or C1 A^-C2, the thickness strip A(h_l) -
+    A(h_b), h_b = (zeta - h sin b_n)/cos b_n), to 1e-8 (1e-4 with the thickness strip: the estimate's
+    24-point Gauss rule does not split at the kink where the strip starts; observed 4.4e-5, an
+    Fmax effect of ~2e-5); Fmax = F(zeta_m) (1e-9); and the time to
+    the maximum of a direct 1D integration M_e zeta'' = -F(zeta) equals the estimate's to 1e-6
+    where the law is a power law (angular edge), to 3 % otherwise (the estimate's local power law)."""
+    from scipy.integrate import quad
+
+    c = report_hull_case(100, 60, 10, 3, 50, 5, 100, **opts) if opts.get("thickness_cap") else \
+        report_hull_case(100, 40, 75, 3, 50, 5, 100, **opts)
+    pe = popov_estimate(c)
+    b = c.normal_frame_angle_rad
+    sb, cb = math.sin(b), math.cos(b)
+
+    def area(z):
+        h_l = z / cb
+        if c.edge == "angular":
+            a = _eq93_area(h_l, c.edge_angle_rad, c.approach_angle_rad, sb)
+        else:
+            a = _eq91_area(h_l, c.floe_radius_m, sb)
+        if c.thickness_cap:
+            h_b = max(z - c.thickness_m * math.sin(b), 0.0) / cb
+            a -= _eq91_area(h_b, c.floe_radius_m, sb)
+        return a
+
+    def force(z):
+        a = area(max(z, 0.0))
+        return c.pressure_c1_pa * a ** (1 - c.pressure_c2) if c.pressure_c1_pa is not None else c.crushing_pressure_pa * a
+
+    brk = [c.thickness_m * math.sin(b)] if c.thickness_cap and pe.penetration_m > c.thickness_m * math.sin(b) else None
+    w, _ = quad(force, 0.0, pe.penetration_m, epsabs=0, epsrel=1e-12, limit=200, points=brk)
+    assert abs(w / pe.energy_j - 1) < (1e-4 if c.thickness_cap else 1e-8), label
+    assert abs(pe.fmax_n / force(pe.penetration_m) - 1) < 1e-9, label
+    assert abs(pe.area_m2 / area(pe.penetration_m) - 1) < 1e-9, label
+    assert abs(pe.edge_indentation_m / (pe.penetration_m / cb) - 1) < 1e-12, label
+    t_ode, z_ode = _time_to_max_by_ode(pe.effective_mass_kg, pe.normal_speed_m_s, force)
+    assert abs(z_ode / pe.penetration_m - 1) < 1e-7, label
+    tol = 1e-6 if c.edge == "angular" else 0.03
+    assert abs(pe.time_of_max_s / t_ode - 1) < tol, (label, pe.time_of_max_s, t_ode)
