@@ -135,3 +135,73 @@ def test_normal_frame_angle_fig_i2_1_equals_hand_formula(alpha, beta, gamma):
         want = math.degrees(math.atan(math.sin(a) / math.tan(math.radians(gamma))))
         got = normal_frame_angle_deg(waterline_angle_deg=DEG(alpha), buttock_angle_deg=DEG(gamma))
     assert abs(got / want - 1) < REL
+
+
+def test_bow_area_fa2_governs_for_a_large_ship_of_a_low_class():
+    """PC7, D = 200 kt, x/L = 0.15, alpha 30, beta' 85 deg: fa2 = 1.2 CF_F/(sin beta' CF_C D^0.64)
+    (0.091) is below fa1 (0.315) and fa3: governing 'fa2', F = fa2 CF_C D^0.64 = 1.2 CF_F/sin beta'."""
+    r = bow_area_loads("PC7", displacement_kt=KT(200.0), length_m=150.0, x_from_fp_m=22.5,
+                       waterline_angle_deg=DEG(30.0), beta_prime_deg=DEG(85.0))
+    assert r.governing == "fa2" and r.polar_class == "PC7"
+    assert abs(MN_(r.force_mn) / (1.2 * 4.06 / math.sin(math.radians(85.0))) - 1) < REL
+
+
+def test_angle_limits_90_deg_accepted_where_the_rule_allows_it():
+    """alpha = 90 deg and beta' = 90 deg are valid bow-area inputs (interval (0, 90]); beta = 90 deg
+    gives beta' = 90 exactly and alpha = 90 is a valid waterline angle for the normal frame angle;
+    at x = L fa1 is negative, refused naming x_from_fp_m."""
+    kw = dict(displacement_kt=KT(10.0), length_m=100.0, x_from_fp_m=15.0)
+    r = bow_area_loads("PC5", waterline_angle_deg=DEG(90.0), beta_prime_deg=DEG(90.0), **kw)
+    assert r.fa1 > 0 and math.isfinite(r.force_mn)
+    assert normal_frame_angle_deg(waterline_angle_deg=DEG(90.0), frame_angle_deg=DEG(90.0)) == 90.0
+    assert abs(normal_frame_angle_deg(waterline_angle_deg=DEG(90.0), frame_angle_deg=DEG(40.0)) - 0.0) < 1e-9
+    with pytest.raises(ur_error()) as e:
+        bow_area_loads("PC5", displacement_kt=KT(10.0), length_m=100.0, x_from_fp_m=100.0,
+                       waterline_angle_deg=DEG(30.0), beta_prime_deg=DEG(40.0))
+    assert e.value.field == "x_from_fp_m"  # fa1 < 0 at x = L: refused naming x
+
+
+def ur_error():
+    from core.rules import RuleInputError
+
+    return RuleInputError
+
+
+@pytest.mark.parametrize(
+    "call, field",
+    [
+        (lambda: displacement_factor("PC3", KT(0.0)), "displacement_kt"),
+        (lambda: displacement_factor("PC3", KT(float("nan"))), "displacement_kt"),
+        (lambda: bow_area_loads("PC3", displacement_kt=KT(10.0), length_m=100.0, x_from_fp_m=float("inf"),
+                                waterline_angle_deg=DEG(30.0), beta_prime_deg=DEG(40.0)), "x_from_fp_m"),
+        (lambda: bow_area_loads("PC3", displacement_kt=KT(10.0), length_m=100.0, x_from_fp_m=101.0,
+                                waterline_angle_deg=DEG(30.0), beta_prime_deg=DEG(40.0)), "x_from_fp_m"),
+        (lambda: bow_area_loads("PC3", displacement_kt=KT(10.0), length_m=100.0, x_from_fp_m=10.0,
+                                waterline_angle_deg=DEG(30.0), beta_prime_deg=DEG(90.5)), "beta_prime_deg"),
+        (lambda: normal_frame_angle_deg(waterline_angle_deg=DEG(0.0), frame_angle_deg=DEG(30.0)), "waterline_angle_deg"),
+        (lambda: normal_frame_angle_deg(waterline_angle_deg=DEG(30.0), frame_angle_deg=DEG(91.0)), "frame_angle_deg"),
+        (lambda: normal_frame_angle_deg(waterline_angle_deg=DEG(30.0)), "frame_angle_deg"),
+        (lambda: longitudinal_loads("PC3", delta_kt=KT(20.0), awp_m2=1000.0, length_m=100.0, gamma_stem_deg=DEG(30.0),
+                                    bow_form="blunt", e_b="x", breadth_m=20.0, bow_length_m=30.0), "e_b"),
+        (lambda: longitudinal_loads("PC3", delta_kt=KT(20.0), awp_m2=1000.0, length_m=100.0, gamma_stem_deg=DEG(30.0),
+                                    bow_form="blunt", e_b=0.5, breadth_m=20.0, bow_length_m=-1.0), "bow_length_m"),
+    ],
+)
+def test_invalid_rule_inputs_name_their_field(call, field):
+    """Every refusal is a RuleInputError whose .field names the input."""
+    with pytest.raises(ur_error()) as e:
+        call()
+    assert e.value.field == field
+
+
+def test_class_factor_names_accept_case_and_spaces_and_results_carry_their_inputs():
+    """'pc 4' and ' PC4 ' are PC4 (case/space-insensitive); results echo the class and the length."""
+    from core.rules import class_factors
+
+    assert class_factors("pc 4") == class_factors(" PC4 ")
+    assert class_factors("pc 4").polar_class == "PC4"
+    r = longitudinal_loads("PC4", delta_kt=KT(20.0), awp_m2=1000.0, length_m=123.0, gamma_stem_deg=DEG(30.0),
+                           alpha_stem_deg=DEG(30.0))
+    assert r.length_m == 123.0 and r.polar_class == "PC4" and r.bow_form == "wedge"
+    sd = r.shear_distribution(0.95)
+    assert sd.x_over_l == 0.95 and sd.positive_mn == r.f_ib_mn
