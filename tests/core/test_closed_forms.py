@@ -31,7 +31,7 @@ from core.contact import (
 )
 from core.headon.energy import c2_correction_factor, energy_fmax_n, normal_kinetic_energy_j
 from core.headon.modes import uniform_mode_shape
-from core.headon.rule import in_validity_range, rule_fmax_n
+from core.headon.one_line import in_validity_range, one_line_fmax_n
 from core.headon.system import FloeParams, build_system, lambda_from_frequency, lambda_from_inertia
 from tests.conftest import arctic
 
@@ -80,7 +80,7 @@ def eq61_hand(kappa, beta_deg, mass_kg, awp, v):
 )
 def test_eq61_rule_formula_equals_hand_evaluation(kappa, beta_deg, mass_kg, awp, v):
     """Report eq 61, F = 0.766 kappa^0.4 sin^0.2(beta) sqrt(M rho_w g Awp) v, at 1e-9."""
-    got = rule_fmax_n(kappa, math.radians(beta_deg), mass_kg, awp, v)
+    got = one_line_fmax_n(kappa, math.radians(beta_deg), mass_kg, awp, v)
     assert rel_err(got, eq61_hand(kappa, beta_deg, mass_kg, awp, v)) < REL
 
 
@@ -88,11 +88,11 @@ def test_eq61_arctic_number_and_exponents():
     """M.V. ARCTIC at 4 kn, kappa 0.2: eq 61 gives 27.84 MN (hand value, 4 digits); doubling kappa
     multiplies it by 2^0.4 and doubling v by 2 exactly (1e-12)."""
     beta = math.radians(30.0)
-    f = rule_fmax_n(0.2, beta, 38030e3, 3900.0, 4 * KNOT)
+    f = one_line_fmax_n(0.2, beta, 38030e3, 3900.0, 4 * KNOT)
     assert round(float(f) / 1e6, 2) == 27.84
-    assert rel_err(rule_fmax_n(0.4, beta, 38030e3, 3900.0, 4 * KNOT) / f, 2**0.4) < 1e-12
-    assert rel_err(rule_fmax_n(0.2, beta, 38030e3, 3900.0, 8 * KNOT) / f, 2.0) < 1e-12
-    assert rel_err(rule_fmax_n(0.2, math.radians(90.0), 38030e3, 3900.0, 4 * KNOT) / f, 0.5**-0.2) < 1e-12
+    assert rel_err(one_line_fmax_n(0.4, beta, 38030e3, 3900.0, 4 * KNOT) / f, 2**0.4) < 1e-12
+    assert rel_err(one_line_fmax_n(0.2, beta, 38030e3, 3900.0, 8 * KNOT) / f, 2.0) < 1e-12
+    assert rel_err(one_line_fmax_n(0.2, math.radians(90.0), 38030e3, 3900.0, 4 * KNOT) / f, 0.5**-0.2) < 1e-12
 
 
 @pytest.mark.parametrize(

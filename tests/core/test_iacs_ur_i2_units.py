@@ -1,8 +1,7 @@
 """UR I2 formulas checked exactly -- the UNIT-DEPENDENT checks, kept in this one file (issue 18).
 
 Everything here calls core.rules with the rule's own units (displacement in kt, forces in MN,
-angles in degrees). When core.rules moves to SI (N, kg, rad), only this file needs adapting: the
-``KT``/``MN_``/``DEG`` helpers below are the single place where the call units are chosen.
+angles in degrees). core.rules is SI (N, kg, rad): the calls go through the rule-unit adapters of ``rule_units.py``.
 Reference values are evaluated here from the formulas as printed in the module's docstrings
 (UR I2 I2.3.2.1, I2.3.3, I2.13.2, I2.13.4) with the Table I2.1 values typed by hand.
 Tolerance 1e-9 relative (closed forms).
@@ -14,11 +13,11 @@ import math
 
 import pytest
 
-from core.rules import bow_area_loads, displacement_factor, longitudinal_loads, normal_frame_angle_deg
+from rule_units import SI_FIELD, bow_area_loads, displacement_factor, longitudinal_loads, normal_frame_angle_deg
 
 REL = 1e-9
 
-# call units (adapt here when core.rules becomes SI)
+# call units: the rule_units adapters take the rule's units, so these are identities
 def KT(x_kt: float) -> float:  # displacement argument
     return x_kt
 
@@ -191,7 +190,7 @@ def test_invalid_rule_inputs_name_their_field(call, field):
     """Every refusal is a RuleInputError whose .field names the input."""
     with pytest.raises(ur_error()) as e:
         call()
-    assert e.value.field == field
+    assert e.value.field == SI_FIELD.get(field, field)
 
 
 def test_class_factor_names_accept_case_and_spaces_and_results_carry_their_inputs():
