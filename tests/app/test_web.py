@@ -478,14 +478,15 @@ def test_c2_study_values_and_c1_statement(numerical_page):
                                       "elastic_stiffness_mn_m": nr["law"]["elastic_stiffness_mn_m"]}}
     nj = client.post("/api/v1/headon/numerical", json=body).json()
     vals = data_values(numerical_page)
-    # c2_study integrates with rtol 1e-9, the endpoint with the solver default; at this C1 (3.986 MPa) they
-    # differ by 1.3e-4 relative (at 3 MPa by < 1e-7): not yet explained, so the tolerance is 1e-3 (issue 14 report)
-    assert float(vals["c2_study.irreversible.0"]) == pytest.approx(nj["fmax_normal_mn"], rel=1e-3)
+    # c2_study integrates with rtol 1e-9, the endpoint with 1e-10: the same ram to 1e-7. (At this C1 a
+    # hull-mode ripple once took delta past D and back within one solver step; the missed reload cost
+    # 1.3e-4 until the elastic segments were checked on their dense output.)
+    assert float(vals["c2_study.irreversible.0"]) == pytest.approx(nj["fmax_normal_mn"], rel=1e-7)
     assert C2_VALUES[0] == 0.0 and C2_VALUES[-1] == 0.9 and len(C2_VALUES) == 7
     eq70 = client.post("/api/v1/c2-correction", json={"ship": ARCTIC_EXAMPLE["ship"], "speed_kn": 4,
                                                      "pressure_c1_mpa": c1, "pressure_exponent_c2": 0.0})
-    if eq70.status_code == 200:
-        assert f"{eq70.json()['factor']:.3g}"[:3] in numerical_page.split('id="c2-table"')[1].split("</table>")[0]
+    assert eq70.status_code == 200
+    assert f"{eq70.json()['factor']:.3g}"[:3] in numerical_page.split('id="c2-table"')[1].split("</table>")[0]
     share = re.search(r'id="share-link" href="([^"]+)"', numerical_page).group(1).replace("&amp;", "&")
     assert "numerical=1" in share
 

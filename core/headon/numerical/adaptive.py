@@ -4,12 +4,41 @@ from __future__ import annotations
 
 import numpy as np
 from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
 
 from .contact import load_force_scalar_n
 from .history import history_dict
 from .limits import MAX_SEGMENTS, NumericalRamError
 
 __all__ = ["AdaptiveEvaluator", "simulate_adaptive"]
+
+
+#: dense-output samples per solver step when checking an elastic segment for a missed reload
+RELOAD_SAMPLES_PER_STEP = 16
+
+
+def _first_crossing(sol, s, kk: int, t0: float, t1: float, level: float) -> float | None:
+    """First time in (t0, t1] at which delta = s . q [m] rises above ``level`` (the reload indentation D).
+
+    A level event only sees a sign change between two solver steps: when delta passes D and falls back
+    within one step (a hull-mode ripple on the unloading branch), the reload to crushing is missed and the
+    rest of the ram follows the wrong law. The dense output is sampled ``RELOAD_SAMPLES_PER_STEP`` times per
+    step; the first sample above the level brackets the crossing, which brentq refines.
+    """
+    steps = np.asarray(sol.t, dtype=float)
+    if steps.size < 2:
+        return None
+    frac = np.linspace(0.0, 1.0, RELOAD_SAMPLES_PER_STEP + 1)[1:]
+    tt = (steps[:-1, None] + np.diff(steps)[:, None] * frac[None, :]).ravel()
+    delta = s @ sol.sol(tt)[:kk]
+    above = np.flatnonzero(delta > level)
+    if above.size == 0:
+        return None
+    i = int(above[0])
+    t_lo = float(tt[i - 1]) if i > 0 else t0
+    if t_lo >= float(tt[i]):
+        return None
+    return float(brentq(lambda t: float(s @ sol.sol(t)[:kk]) - level, t_lo, float(tt[i]), xtol=1e-15, rtol=1e-15))
 
 
 class AdaptiveEvaluator:
@@ -134,6 +163,11 @@ def simulate_adaptive(dof, a, expo, k, crushing, t_cap, rtol, t_fast, delta_ref,
             grazing = False
         n_steps += len(sol.t) - 1
         t1 = float(sol.t[-1])
+        missed_reload = None
+        if regime == "elastic" and not grazing:
+            missed_reload = _first_crossing(sol, s, kk, t0, t1, d_max + 1e-12 * max(d_max, delta_ref))
+        if missed_reload is not None:  # delta passed D and came back within one step: reload there
+            t1 = missed_reload
         segments.append((t0, t1, sol.sol, regime, d_max, u_p))
         if regime == "load" and not grazing:
             for ty, yy in zip(sol.t_events[0], sol.y_events[0]):  # maxima of delta
@@ -146,7 +180,7 @@ def simulate_adaptive(dof, a, expo, k, crushing, t_cap, rtol, t_fast, delta_ref,
                 f"({n_contacts} contacts so far); raise max_time_s or check the case")
         if sol.status < 0:
             raise NumericalRamError("solver", f"the adaptive solver failed: {sol.message}")
-        y = sol.y[:, -1].copy()
+        y = sol.sol(t1) if missed_reload is not None else sol.y[:, -1].copy()
         t0 = t1
         was_contact = regime != "free"
         if grazing:
@@ -172,7 +206,7 @@ def simulate_adaptive(dof, a, expo, k, crushing, t_cap, rtol, t_fast, delta_ref,
             else:
                 new = "free"
         elif regime == "elastic":
-            new = "free" if len(sol.t_events[0]) > 0 else "load"
+            new = "load" if missed_reload is not None else ("free" if len(sol.t_events[0]) > 0 else "load")
         else:
             new = "elastic" if crushing == "irreversible" else "load"
         if not was_contact and new != "free":
