@@ -1,6 +1,8 @@
 """Classification-rule load cores, SI in and out (the rule data keep their published units).
 
-``iacs_ur_i2``: IACS UR I2 Polar Class design ice loads. In this code base "rule" means UR I2 only.
+IACS UR I2 Polar Class design ice loads, in modules of one idea each (see ``core.rules.iacs_ur_i2``):
+``data`` (tables, replaceable file), ``class_factors``, ``bow_area``, ``longitudinal``.
+In this code base "rule" means UR I2 only.
 """
 
 from core.rules.iacs_ur_i2 import (
@@ -11,11 +13,17 @@ from core.rules.iacs_ur_i2 import (
     BowAreaLoads,
     ClassFactors,
     LongitudinalLoads,
+    RuleData,
+    RuleDataError,
     RuleInputError,
     ShearDistribution,
     bow_area_loads,
+    bow_region_length_m,
+    bow_sub_region_positions_m,
     class_factors,
+    default_rule_data,
     displacement_factor,
+    load_rule_data,
     longitudinal_loads,
     moment_distribution_factor,
     normal_frame_angle_rad,
@@ -31,11 +39,17 @@ __all__ = [
     "BowAreaLoads",
     "ClassFactors",
     "LongitudinalLoads",
+    "RuleData",
+    "RuleDataError",
     "RuleInputError",
     "ShearDistribution",
     "bow_area_loads",
+    "bow_region_length_m",
+    "bow_sub_region_positions_m",
     "class_factors",
+    "default_rule_data",
     "displacement_factor",
+    "load_rule_data",
     "longitudinal_loads",
     "moment_distribution_factor",
     "normal_frame_angle_rad",
