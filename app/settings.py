@@ -6,7 +6,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Literal
 
-from pydantic import Field
+from pydantic import Field, field_validator
 from pydantic_settings import BaseSettings, SettingsConfigDict
 
 
@@ -39,6 +39,18 @@ class Settings(BaseSettings):
     cors_origins: str = Field(default="", description="comma-separated origins allowed by CORS; empty: no CORS")
     request_timeout_s: float = Field(default=60.0, gt=0, description="a request still computing after this gets 503")
     log_level: str = "INFO"
+    rule_data: Path | None = Field(
+        default=None, description="IACS UR I2 tables (same TOML schema as core/data/iacs_ur_i2.toml), e.g. a "
+        "verified copy; validated at start-up; unset: the bundled, unverified tables")
+
+    @field_validator("rule_data")
+    @classmethod
+    def _rule_data_valid(cls, v: Path | None) -> Path | None:
+        if v is not None:
+            from core.rules.data import load_rule_data  # raises RuleDataError (a ValueError) naming the key
+
+            load_rule_data(v)
+        return v
 
     @staticmethod
     def split(value: str) -> list[str]:
