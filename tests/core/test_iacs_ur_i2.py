@@ -541,3 +541,112 @@ def test_print_arctic_f_ib_table(capsys):
         lines.append(f"{pc:5s} {r.f_ib1_mn:12.2f} {r.f_ib2_mn:12.2f} {r.f_ib_mn:10.2f} {r.m_i_mnm:10.1f}")
     with capsys.disabled():
         print("\n" + "\n".join(lines) + f"\n(values follow {RULE_REVISION}, unverified)")
+
+
+# ---------------------------------------------------------------------------------------
+# intermediate terms on the results (issue 14), recomputed spreadsheet style at rel 1e-9
+# ---------------------------------------------------------------------------------------
+@pytest.mark.parametrize("pc", CLASSES)
+@pytest.mark.parametrize("ship", list(SHIPS))
+def test_intermediate_terms_of_both_ships_recomputed_from_the_formulas(ship, pc):
+    s = SHIPS[ship]
+    ref = sheet_longitudinal(pc, s)
+    lon = longitudinal_loads(pc, delta_kt=s["delta_kt"], awp_m2=s["awp"], length_m=s["L"],
+                             gamma_stem_deg=s["gamma"], alpha_stem_deg=s["alpha"])
+    sg = math.sin(s["gamma"] * D2R)
+    delta = max(s["delta_kt"], 10.0)
+    assert lon.tan_alpha_stem == pytest.approx(math.tan(s["alpha"] * D2R), rel=1e-9)
+    assert lon.tan_gamma_stem == pytest.approx(math.tan(s["gamma"] * D2R), rel=1e-9)
+    assert lon.ki_term == pytest.approx(ref["ki"] ** 0.15, rel=1e-9)
+    assert lon.sin_gamma_term == pytest.approx(sg**0.2, rel=1e-9)
+    assert lon.dk_term == pytest.approx(math.sqrt(delta * ref["k_h"]), rel=1e-9)
+    assert lon.moment_sin_term == pytest.approx(sg**-0.2, rel=1e-9)
+    assert lon.displacement_floor_applied is (s["delta_kt"] < 10.0)  # SMALL (5.467 kt) is raised to 10 kt
+    assert lon.displacement_kg_given / KILOTONNE == pytest.approx(s["delta_kt"], rel=1e-12)
+
+    beta_p = beta_prime_from(s["alpha"], s["gamma"])
+    x = 0.05 * s["L"]
+    b = bow_area_loads(pc, displacement_kt=s["delta_kt"], length_m=s["L"], x_from_fp_m=x,
+                       waterline_angle_deg=s["alpha"], beta_prime_deg=beta_p)
+    sheet = sheet_bow(pc, s["delta_kt"], s["L"], x, s["alpha"], beta_p)
+    assert b.x_over_l == pytest.approx(0.05, rel=1e-12)
+    assert b.x_term == pytest.approx(0.097 - 0.68 * (0.05 - 0.15) ** 2, rel=1e-9)
+    assert b.alpha_deg == pytest.approx(s["alpha"], rel=1e-9) and b.beta_prime_deg == pytest.approx(beta_p, rel=1e-9)
+    assert b.sin_beta_prime == pytest.approx(math.sin(beta_p * D2R), rel=1e-9)
+    assert b.d_term == pytest.approx(max(s["delta_kt"], 5.0) ** 0.64, rel=1e-9)
+    assert b.ar_raw == pytest.approx(7.46 * math.sin(beta_p * D2R), rel=1e-9)
+    assert b.fa1 == pytest.approx(sheet["fa1"], rel=1e-9) and b.force_mn == pytest.approx(sheet["F"], rel=1e-9)
+    assert b.displacement_floor_applied is False  # both ships are above 5 kt
+
+
+def test_bow_displacement_floor_is_reported_when_applied():
+    b = bow_area_loads("PC5", displacement_kt=3.0, length_m=60.0, x_from_fp_m=0.0,
+                       waterline_angle_deg=25.0, beta_prime_deg=45.0)
+    assert b.displacement_floor_applied is True
+    assert b.displacement_kt_used == pytest.approx(5.0, rel=1e-12) and b.displacement_kg_given == pytest.approx(3.0e6, rel=1e-12)
+    assert b.d_term == pytest.approx(5.0**0.64, rel=1e-9)
+
+
+def test_bow_sub_region_positions_are_the_stem_and_equal_sub_region_mid_lengths():
+    xs = ur.bow_sub_region_positions_m(40.0)
+    assert xs == pytest.approx([0.0, 5.0, 15.0, 25.0, 35.0], abs=1e-12)  # 4 sub-regions of 10 m (toml)
+    assert ur.bow_region_length_m(200.0, 20.0) == pytest.approx(20.0 + 0.04 * 200.0, rel=1e-12)
+    assert ur.bow_region_length_m(100.0, 150.0) == 100.0  # not more than L
+
+
+# ---------------------------------------------------------------------------------------
+# the data file: a replaceable, validated file (path, SHA-256, verified flag)
+# ---------------------------------------------------------------------------------------
+def test_bundled_data_reports_its_sha256_and_own_unverified_flag():
+    import hashlib
+
+    d = ur.default_rule_data()
+    assert d.sha256 == hashlib.sha256(TOML_PATH.read_bytes()).hexdigest()
+    assert d.bundled is True and d.verified is False and d.revision == RULE_REVISION
+
+
+def _write(tmp_path, text):
+    p = tmp_path / "ur_i2.toml"
+    p.write_text(text, encoding="utf-8")
+    return p
+
+
+def test_replaced_data_file_with_one_coefficient_changed_changes_the_answer(tmp_path):
+    text = TOML_PATH.read_text(encoding="utf-8")
+    assert text.count("f2_coef = 1.20") == 1
+    p = _write(tmp_path, text.replace("f2_coef = 1.20", "f2_coef = 1.50").replace("verified = false", "verified = true"))
+    data = ur.load_rule_data(p)
+    assert data.verified is True and data.bundled is False and data.path == str(p.resolve())
+    kw = dict(displacement_kg=ARCTIC["delta_kt"] * KILOTONNE, awp_m2=ARCTIC["awp"], length_m=ARCTIC["L"],
+              gamma_stem_rad=30 * D2R, alpha_stem_rad=30 * D2R)
+    base = ur.longitudinal_loads("PC4", **kw)
+    new = ur.longitudinal_loads("PC4", data=data, **kw)
+    assert new.f_ib2_n / MN == pytest.approx(1.50 * 13.48, rel=1e-12)
+    assert base.f_ib2_n / MN == pytest.approx(1.20 * 13.48, rel=1e-12)
+    assert new.f_ib1_n == base.f_ib1_n  # only F_IB,2 depends on f2_coef
+
+
+@pytest.mark.parametrize("old, new, key", [
+    ("fa1_const = 0.097", 'fa1_const = "0.097"', "bow_area.fa1_const"),
+    ("cf_d = 1.53\n", "", "class_factors.PC3.cf_d"),
+    ("verified = false", 'verified = "no"', "rule.verified"),
+    ("delta_min_kt = 10.0", "delta_min_kt = nan", "longitudinal.delta_min_kt"),
+    ("sub_regions = 4", "sub_regions = 0", "bow_region.sub_regions"),
+    ("x_over_l = [0.0, 0.5, 0.7, 0.95, 1.0]", "x_over_l = [0.0, 0.7, 0.5, 0.95, 1.0]", "distribution.moment.x_over_l"),
+    ('clause = "I2.13.2"', "", "longitudinal.clause"),
+    ("[class_factors.PC7]", "[class_factors.PC8]", "class_factors.PC7"),
+    ("[bow_area]", "[bow_area]\n[[bow_area]]", "<file>"),
+])
+def test_malformed_data_file_raises_an_error_naming_the_key(tmp_path, old, new, key):
+    text = TOML_PATH.read_text(encoding="utf-8")
+    assert text.count(old) == 1, old
+    p = _write(tmp_path, text.replace(old, new))
+    with pytest.raises(ur.RuleDataError) as ei:
+        ur.load_rule_data(p)
+    assert ei.value.key == key
+    assert f"'{key}'" in str(ei.value) and str(p) in str(ei.value)
+
+
+def test_missing_data_file_is_a_rule_data_error(tmp_path):
+    with pytest.raises(ur.RuleDataError, match="cannot be read"):
+        ur.load_rule_data(tmp_path / "absent.toml")
