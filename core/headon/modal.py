@@ -36,7 +36,8 @@ def find_roots(c_free, c, omega2, *, max_iter: int = 100, rtol: float = 2e-15, c
     """All K+1 roots sigma_j < 0 of H(sigma), sorted ascending (most negative first) [1/s^2].
 
     Bracketed: (sigma_lo, p_1), (p_1, p_2), ..., (p_K, 0) with p = sorted -omega_k^2 (eqs 56-57).
-    Returns an array of shape (n, K+1).
+    Returns an array of shape (n, K+1). Each root leaves the iteration as soon as its Newton step
+    is below ``rtol``; the rest go on, compacted (the work follows the unconverged roots only).
     """
     c_free = np.asarray(c_free, dtype=float)
     n, k = c.shape
@@ -48,25 +49,28 @@ def find_roots(c_free, c, omega2, *, max_iter: int = 100, rtol: float = 2e-15, c
     poles = np.sort(-omega2, axis=1)  # ascending: most negative first
     # lower bound of the first bracket: for sigma <= 2 p_1 every sigma/(sigma + omega^2) <= 2
     first = np.minimum(2.0 * poles[:, :1], -(c_free[:, None] + 2.0 * c.sum(axis=1, keepdims=True)) - 1.0) if k else -(c_free[:, None] + 1.0)
-    # layout (J, n): roots first, cases contiguous; the sums over the K oscillators are loops over
-    # k on whole (J, n) arrays (a numpy reduction over a short last axis costs ~10x more per element)
-    lo = np.concatenate([first, poles], axis=1).T.copy()
-    hi = np.concatenate([poles, np.zeros((n, 1))], axis=1).T.copy()
+    # flat layout, root-major: element e = j n + i is root j of case i; every per-case quantity is
+    # gathered once, then the iteration works on (and compacts) flat arrays of the unconverged roots
+    lo = np.concatenate([first, poles], axis=1).T.ravel()
+    hi = np.concatenate([poles, np.zeros((n, 1))], axis=1).T.ravel()
     # coincident poles (e.g. R_th = R_A2 gives omega_th = omega_z) leave an empty gap: its root sits on
     # the pole with zero residue, and the merged pole acts as one oscillator with C = C_a + C_b
     degenerate = (hi - lo) <= 1e-13 * np.abs(lo)
-    a, b = lo.copy(), np.where(degenerate, lo, hi)  # brackets: H(a+) < 0 < H(b-)
+    out = np.where(degenerate, lo, 0.5 * (lo + hi))
+    idx = np.flatnonzero(~degenerate)
+    case = idx % n
+    root = idx // n
+    a, b = lo[idx], hi[idx]  # brackets: H(a+) < 0 < H(b-)
+    lo, hi = a.copy(), b.copy()
     x = 0.5 * (a + b)
-    wk = [np.ascontiguousarray(omega2[:, i]) for i in range(k)]
-    ck = [np.ascontiguousarray(c[:, i]) for i in range(k)]
+    wk = [omega2[case, i] for i in range(k)]
+    ck = [c[case, i] for i in range(k)]
     cwk = [ci * wi for ci, wi in zip(ck, wk)]
-    cf = c_free[None, :]
+    cf = c_free[case]
     # Newton on g = H (x - lo)(hi - x) where the bracket ends are poles (roots 1..K have a pole below,
     # roots 0..K-1 one above): smooth across the poles
-    wl_on = np.zeros((k + 1, 1))
-    wl_on[1:] = 1.0
-    wh_on = np.zeros((k + 1, 1))
-    wh_on[:k] = 1.0
+    wl_on = (root > 0).astype(float)
+    wh_on = (root < k).astype(float)
     err = np.seterr(all="ignore")
     for _ in range(max_iter):
         h = x + cf
@@ -87,10 +91,17 @@ def find_roots(c_free, c, omega2, *, max_iter: int = 100, rtol: float = 2e-15, c
         x_new = np.where(bad, 0.5 * (a + b), x_new)
         done = np.abs(x_new - x) <= rtol * np.abs(x) + 1e-300
         x = x_new
-        if np.all(done):
+        n_done = np.count_nonzero(done)
+        if n_done == x.size:
             break
+        if 2 * n_done >= x.size:  # compact when at least half have converged (a gather costs ~ one iteration)
+            out[idx[done]] = x[done]
+            keep = ~done
+            idx, x, a, b, lo, hi, cf, wl_on, wh_on = (v[keep] for v in (idx, x, a, b, lo, hi, cf, wl_on, wh_on))
+            wk, ck, cwk = ([v[keep] for v in vs] for vs in (wk, ck, cwk))
+    out[idx] = x
     np.seterr(**err)
-    return np.where(degenerate, lo, x).T.copy()
+    return out.reshape(k + 1, n).T.copy()
 
 
 @dataclass(frozen=True)
@@ -182,13 +193,18 @@ class PeakResult:
     contact_end_s: np.ndarray
 
 
-def find_peak(sol: ModalSolution, *, points_per_period: int = 12, candidates: int = 3, chunk: int = 2048) -> PeakResult:
+def find_peak(sol: ModalSolution, *, points_per_period: int = 12, candidates: int = 3, chunk: int = 4096) -> PeakResult:
     """Fmax [N] and its time [s] on the first contact interval (0, t_end) of eq 42, refined by Newton on dF_n/dt = 0.
 
     A grid of ``points_per_period`` per shortest period finds the first sign change of F_n and the
     largest grid maxima; the end is refined by safeguarded Newton and the ``candidates`` largest local
-    maxima by Newton (guards against the two near-equal humps of THEORY section 4). Cases are
-    chunked in order of the grid length they need, so short contacts do not pay for long ones.
+    maxima by Newton (guards against the two near-equal humps of THEORY section 4). A candidate is
+    not refined when it cannot win: a local maximum of F_n lies within one grid step dt of its grid
+    maximum, so it exceeds the grid value by at most max|F''| dt^2 / 2 <= sum_j |b_j| omega_j^2 dt^2 / 2,
+    and a candidate whose grid value plus sum_j |b_j| omega_j^2 dt^2 stays below the best grid value is
+    dropped (the answer is the same as refining it). Cases are chunked in order of the grid length
+    they need, so short contacts do not pay for long ones; every Newton iteration works only on the
+    cases (candidates) not yet converged.
     """
     n = sol.b_j.shape[0]
     out_f = np.empty(n)
@@ -203,22 +219,57 @@ def find_peak(sol: ModalSolution, *, points_per_period: int = 12, candidates: in
     return PeakResult(out_f, out_t, out_e)
 
 
-def _force_grid(b, w, dt, n_pts):
-    """F_n on the uniform grid t_k = k dt, k < n_pts, per case: (n, n_pts) [N].
+#: The grid recurrence restarts from sin(k theta) every this many steps (bounds its rounding growth).
+_GRID_RESTART = 16
+#: Longest search grid per case (points); beyond it F_n is taken never to return to zero.
+_GRID_MAX_POINTS = 200_001
 
-    Angle addition on a P x Q block split of k = P p + q turns n_pts sines per root into
-    sqrt(n_pts)-many and a small batched matrix product:
-    sin(w dt (Q p + q)) = sin(w dt Q p) cos(w dt q) + cos(w dt Q p) sin(w dt q).
+
+def _force_grid(b, w, dt):
+    """F_n on the uniform grid t_k = k dt per case, up to the first k >= 1 with F_n <= 0 in every case:
+    (n, m) with column k = F_n(t_k) [N].
+
+    Each term u_jk = b_j sin(k theta_j), theta_j = omega_j dt, follows the Chebyshev recurrence
+    u_j,k+1 = 2 cos(theta_j) u_jk - u_j,k-1 (exact in exact arithmetic; restarted from sin(k theta) and
+    sin((k-1) theta) every ``_GRID_RESTART`` steps, so rounding stays below ~_GRID_RESTART eps / theta
+    relative to max |b_j|), vectorised over the cases of the chunk in a (J, n) layout: a few
+    whole-array operations per grid point, written in place.
     """
-    q_len = max(1, int(np.ceil(np.sqrt(n_pts))))
-    p_len = -(-n_pts // q_len)
-    wd = (w * dt[:, None])[:, :, None]  # (n, J, 1)
-    ang_q = wd * np.arange(q_len)[None, None, :]
-    ang_p = wd * (q_len * np.arange(p_len))[None, None, :]
-    bs = b[:, :, None] * np.sin(ang_p)  # (n, J, P)
-    bc = b[:, :, None] * np.cos(ang_p)
-    f = np.matmul(bs.transpose(0, 2, 1), np.cos(ang_q)) + np.matmul(bc.transpose(0, 2, 1), np.sin(ang_q))
-    return f.reshape(b.shape[0], p_len * q_len)[:, :n_pts]
+    theta = np.ascontiguousarray((w * dt[:, None]).T)  # (J, n)
+    bt = np.ascontiguousarray(b.T)
+    c2 = 2.0 * np.cos(theta)
+    n_roots, n = bt.shape
+    cap = 2 * _GRID_RESTART + 2
+    rows = np.zeros((cap, n))
+    u_prev = np.zeros_like(theta)
+    u = bt * np.sin(theta)
+    tmp = np.empty_like(theta)
+    np.sum(u, axis=0, out=rows[1])
+    alive = ~(rows[1] <= 0.0)
+    k = 1
+    while alive.any():
+        stop = k + _GRID_RESTART
+        if stop >= _GRID_MAX_POINTS:
+            raise ArithmeticError("the bow force did not return to zero: no end of contact found")
+        if stop >= cap:
+            cap = max(2 * cap, stop + 1)
+            rows = np.concatenate([rows, np.zeros((cap - rows.shape[0], n))])
+        block_start = k + 1
+        while k < stop - 1:
+            np.multiply(c2, u, out=tmp)
+            np.subtract(tmp, u_prev, out=u_prev)  # u_prev now holds u_{k+1}
+            u, u_prev = u_prev, u
+            k += 1
+            row = rows[k]
+            np.add(u[0], u[1], out=row) if n_roots > 1 else np.copyto(row, u[0])
+            for r in range(2, n_roots):
+                row += u[r]
+        k += 1  # restart: the exact sines at k and k - 1
+        u_prev = bt * np.sin((k - 1) * theta)
+        u = bt * np.sin(k * theta)
+        np.sum(u, axis=0, out=rows[k])
+        alive &= ~(rows[block_start:k + 1] <= 0.0).any(axis=0)
+    return np.ascontiguousarray(rows[:k + 1].T)
 
 
 def _series(b, w, t, derivative: int = 0):
@@ -238,43 +289,21 @@ def _series(b, w, t, derivative: int = 0):
     return out
 
 
-def _series_d1_d2(b, w, t):
-    """(dF/dt, d2F/dt2) of F = sum_j b_j sin(w_j t) at t (n, C)."""
-    d1 = np.zeros_like(t)
-    d2 = np.zeros_like(t)
-    for j in range(b.shape[1]):
-        wj = w[:, j, None]
-        arg = wj * t
-        bw = b[:, j, None] * wj
-        d1 += bw * np.cos(arg)
-        d2 -= (bw * wj) * np.sin(arg)
-    return d1, d2
-
-
-def _peak_chunk(b, w, ppp, candidates, max_extend: int = 6):
-    n, j = b.shape
-    w_min = w.min(axis=1)
-    w_max = w.max(axis=1)
-    dt = (2.0 * np.pi / w_max) / ppp
-    horizon = 1.3 * np.pi / w_min  # first guess for the end of contact; extended if F_n stays positive
-    n_pts = int(np.clip(np.ceil(np.max(horizon / dt)), 16, 200000)) + 1
-    for _ in range(max_extend):
-        f = _force_grid(b, w, dt, n_pts)
-        neg = f[:, 1:] <= 0.0
-        first = np.where(neg.any(axis=1), neg.argmax(axis=1) + 1, -1)
-        if np.all(first > 0):
-            break
-        n_pts *= 2
-    if np.any(first <= 0):
-        raise ArithmeticError("the bow force did not return to zero: no end of contact found")
-    k_end = first
-    # end of contact: safeguarded Newton between grid points k_end-1 (F > 0) and k_end (F <= 0)
-    lo = dt * (k_end - 1)
-    hi = dt * k_end
+def _end_of_contact(b, w, lo, hi, max_iter: int = 60):
+    """The zero of F_n in [lo, hi] (F_n(lo) > 0 >= F_n(hi)) by safeguarded Newton, started at hi;
+    each case leaves as soon as its step is <= 1e-14 t. b, w: (n, J) [N, rad/s]; lo, hi: (n,) [s]."""
+    out = hi.copy()
+    idx = np.arange(b.shape[0])
     x = hi.copy()
-    for _ in range(60):
-        fx = _series(b, w, x, 0)
-        dfx = _series(b, w, x, 1)
+    bt, wt = b.T, w.T  # (J, m) rows
+    bwt = bt * wt
+    for _ in range(max_iter):
+        fx = np.zeros_like(x)
+        dfx = np.zeros_like(x)
+        for bj, wj, bwj in zip(bt, wt, bwt):
+            arg = wj * x
+            fx += bj * np.sin(arg)
+            dfx += bwj * np.cos(arg)
         pos = fx > 0
         lo = np.where(pos, x, lo)
         hi = np.where(pos, hi, x)
@@ -282,36 +311,87 @@ def _peak_chunk(b, w, ppp, candidates, max_extend: int = 6):
             x_new = x - fx / dfx
         bad = ~np.isfinite(x_new) | (x_new < lo) | (x_new > hi)
         x_new = np.where(bad, 0.5 * (lo + hi), x_new)
-        converged = np.all(np.abs(x_new - x) <= 1e-14 * x)
+        done = np.abs(x_new - x) <= 1e-14 * x
         x = x_new
-        if converged:
+        n_done = np.count_nonzero(done)
+        if n_done == x.size:
             break
-    end = x
-    # candidate maxima: the largest grid-local maxima inside the contact (one per hump), by repeated argmax
-    idx = np.arange(f.shape[1])[None, :]
-    inside = idx < k_end[:, None]
-    local = np.zeros_like(inside)
-    local[:, 1:-1] = (f[:, 1:-1] >= f[:, :-2]) & (f[:, 1:-1] >= f[:, 2:])
-    masked = np.where(inside & local, f, -np.inf)
-    masked[:, 0] = -np.inf
-    rows = np.arange(n)
-    cand = np.empty((n, candidates), dtype=int)
-    for c in range(candidates):
-        k = np.argmax(masked, axis=1)
-        cand[:, c] = k
-        masked[rows, k] = -np.inf
-    tc = dt[:, None] * cand
-    t_lo = np.maximum(tc - dt[:, None], 0.0)
-    t_hi = np.minimum(tc + dt[:, None], end[:, None])
-    for _ in range(30):
-        d1, d2 = _series_d1_d2(b, w, tc)
+        if n_done:
+            out[idx[done]] = x[done]
+            keep = ~done
+            idx, x, lo, hi = idx[keep], x[keep], lo[keep], hi[keep]
+            bt, wt, bwt = bt[:, keep], wt[:, keep], bwt[:, keep]
+    out[idx] = x
+    return out
+
+
+def _refine_maxima(b, w, tc, t_lo, t_hi, max_iter: int = 30):
+    """Newton on dF_n/dt = 0 from each candidate tc, clipped to [t_lo, t_hi] (flat arrays (m,), b, w (m, J));
+    each leaves as soon as its step is <= 1e-13 (1 + |t|) [s]. Returns the refined times."""
+    out = tc.copy()
+    idx = np.arange(tc.size)
+    bwt = (b * w).T
+    wt = w.T
+    bwwt = bwt * wt
+    for _ in range(max_iter):
+        d1 = np.zeros_like(tc)
+        d2 = np.zeros_like(tc)
+        for wj, bwj, bwwj in zip(wt, bwt, bwwt):
+            arg = wj * tc
+            d1 += bwj * np.cos(arg)
+            d2 -= bwwj * np.sin(arg)
         with np.errstate(divide="ignore", invalid="ignore"):
             step = np.where(d2 < 0, d1 / d2, 0.0)
         t_new = np.clip(tc - step, t_lo, t_hi)
-        if np.all(np.abs(t_new - tc) <= 1e-13 * (1.0 + np.abs(tc))):
-            tc = t_new
-            break
+        done = np.abs(t_new - tc) <= 1e-13 * (1.0 + np.abs(tc))
         tc = t_new
-    fc = _series(b, w, tc, 0)
-    best = np.argmax(fc, axis=1)
-    return fc[rows, best], tc[rows, best], end
+        n_done = np.count_nonzero(done)
+        if n_done == tc.size:
+            break
+        if n_done:
+            out[idx[done]] = tc[done]
+            keep = ~done
+            idx, tc, t_lo, t_hi = idx[keep], tc[keep], t_lo[keep], t_hi[keep]
+            wt, bwt, bwwt = wt[:, keep], bwt[:, keep], bwwt[:, keep]
+    out[idx] = tc
+    return out
+
+
+def _peak_chunk(b, w, ppp, candidates):
+    n, j = b.shape
+    w_max = w.max(axis=1)
+    dt = (2.0 * np.pi / w_max) / ppp
+    f = _force_grid(b, w, dt)  # (n, m): columns are grid times
+    k_end = (f[:, 1:] <= 0.0).argmax(axis=1) + 1  # every case has one (_force_grid ran until then)
+    # end of contact: safeguarded Newton between grid points k_end-1 (F > 0) and k_end (F <= 0)
+    end = _end_of_contact(b, w, dt * (k_end - 1), dt * k_end)
+    # candidate maxima: the ``candidates`` largest grid-local maxima inside the contact (one per hump)
+    m = f.shape[1]
+    local = np.zeros(f.shape, dtype=bool)
+    local[:, 1:-1] = (f[:, 1:-1] >= f[:, :-2]) & (f[:, 1:-1] >= f[:, 2:])
+    local &= np.arange(m)[None, :] < k_end[:, None]
+    ci, ki = np.nonzero(local)  # by case, then time
+    vals = f[ci, ki]
+    order = np.lexsort((-vals, ci))  # by case, then descending value; equal values: earlier time first
+    ci, ki, vals = ci[order], ki[order], vals[order]
+    first = np.searchsorted(ci, np.arange(n))  # position of each case's best candidate
+    has = first < ci.size
+    has[has] = ci[first[has]] == np.arange(n)[has]
+    rank = np.arange(ci.size) - first[ci]
+    # a candidate that cannot beat the best grid value after refinement is not refined (docstring)
+    rise = np.sum(np.abs(b) * w * w, axis=1) * dt * dt
+    live = (rank < candidates) & (vals + rise[ci] >= vals[first[ci]])
+    ci, ki = ci[live], ki[live]
+    if not has.all():  # no interior grid maximum (contact within one step): refine from t = 0
+        none = np.flatnonzero(~has)
+        ci, ki = np.concatenate([ci, none]), np.concatenate([ki, np.zeros_like(none)])
+    tc = dt[ci] * ki
+    t_lo = np.maximum(tc - dt[ci], 0.0)
+    t_hi = np.minimum(tc + dt[ci], end[ci])
+    bc, wc = b[ci], w[ci]
+    tc = _refine_maxima(bc, wc, tc, t_lo, t_hi)
+    fc = _series(bc, wc, tc, 0)
+    # the largest refined candidate per case (ties: the first in the order above, as argmax would)
+    order = np.lexsort((-fc, ci))
+    pick = order[np.searchsorted(ci[order], np.arange(n))]
+    return fc[pick], tc[pick], end
