@@ -220,7 +220,9 @@ def find_peak(sol: ModalSolution, *, points_per_period: int = 12, candidates: in
 
 
 #: The grid recurrence restarts from sin(k theta) every this many steps (bounds its rounding growth).
-_GRID_RESTART = 16
+_GRID_RESTART = 64
+#: The grid is extended this many points at a time until every case's F_n has turned <= 0.
+_GRID_CHECK = 16
 #: Longest search grid per case (points); beyond it F_n is taken never to return to zero.
 _GRID_MAX_POINTS = 200_001
 
@@ -229,45 +231,44 @@ def _force_grid(b, w, dt):
     """F_n on the uniform grid t_k = k dt per case, up to the first k >= 1 with F_n <= 0 in every case:
     (n, m) with column k = F_n(t_k) [N].
 
-    Each term u_jk = b_j sin(k theta_j), theta_j = omega_j dt, follows the Chebyshev recurrence
-    u_j,k+1 = 2 cos(theta_j) u_jk - u_j,k-1 (exact in exact arithmetic; restarted from sin(k theta) and
-    sin((k-1) theta) every ``_GRID_RESTART`` steps, so rounding stays below ~_GRID_RESTART eps / theta
-    relative to max |b_j|), vectorised over the cases of the chunk in a (J, n) layout: a few
-    whole-array operations per grid point, written in place.
+    Each term u_jk = b_j sin(k theta_j), theta_j = omega_j dt, follows Reinsch's form of the
+    Chebyshev recurrence, u_j,k+1 = u_jk + d_jk, d_j,k+1 = d_jk - 4 sin^2(theta_j / 2) u_j,k+1
+    (d_jk = u_j,k+1 - u_jk; rounding grows like k eps, not k eps / theta as with u_k+1 = 2 cos theta u_k - u_k-1),
+    restarted from u = b sin(k theta), d = 2 b sin(theta/2) cos((k + 1/2) theta) every ``_GRID_RESTART``
+    steps: no sine per grid point (a sine costs ~50 multiplies here), three whole-array operations
+    per grid point on a (J, n) layout, in place.
     """
     theta = np.ascontiguousarray((w * dt[:, None]).T)  # (J, n)
     bt = np.ascontiguousarray(b.T)
-    c2 = 2.0 * np.cos(theta)
+    half = np.sin(0.5 * theta)
+    s = 4.0 * half * half
+    b2h = 2.0 * bt * half
     n_roots, n = bt.shape
-    cap = 2 * _GRID_RESTART + 2
+    cap = 8 * _GRID_CHECK + 1
     rows = np.zeros((cap, n))
-    u_prev = np.zeros_like(theta)
-    u = bt * np.sin(theta)
+    k = 0
+    alive = np.ones(n, dtype=bool)
     tmp = np.empty_like(theta)
-    np.sum(u, axis=0, out=rows[1])
-    alive = ~(rows[1] <= 0.0)
-    k = 1
     while alive.any():
-        stop = k + _GRID_RESTART
+        stop = k + _GRID_CHECK
         if stop >= _GRID_MAX_POINTS:
             raise ArithmeticError("the bow force did not return to zero: no end of contact found")
         if stop >= cap:
             cap = max(2 * cap, stop + 1)
             rows = np.concatenate([rows, np.zeros((cap - rows.shape[0], n))])
         block_start = k + 1
-        while k < stop - 1:
-            np.multiply(c2, u, out=tmp)
-            np.subtract(tmp, u_prev, out=u_prev)  # u_prev now holds u_{k+1}
-            u, u_prev = u_prev, u
+        if k % _GRID_RESTART == 0:  # exact restart at k
+            u = bt * np.sin(k * theta)
+            d = b2h * np.cos((k + 0.5) * theta)
+        while k < stop:
+            u += d
+            np.multiply(s, u, out=tmp)
+            d -= tmp
             k += 1
             row = rows[k]
             np.add(u[0], u[1], out=row) if n_roots > 1 else np.copyto(row, u[0])
             for r in range(2, n_roots):
                 row += u[r]
-        k += 1  # restart: the exact sines at k and k - 1
-        u_prev = bt * np.sin((k - 1) * theta)
-        u = bt * np.sin(k * theta)
-        np.sum(u, axis=0, out=rows[k])
         alive &= ~(rows[block_start:k + 1] <= 0.0).any(axis=0)
     return np.ascontiguousarray(rows[:k + 1].T)
 
@@ -289,12 +290,12 @@ def _series(b, w, t, derivative: int = 0):
     return out
 
 
-def _end_of_contact(b, w, lo, hi, max_iter: int = 60):
-    """The zero of F_n in [lo, hi] (F_n(lo) > 0 >= F_n(hi)) by safeguarded Newton, started at hi;
-    each case leaves as soon as its step is <= 1e-14 t. b, w: (n, J) [N, rad/s]; lo, hi: (n,) [s]."""
-    out = hi.copy()
+def _end_of_contact(b, w, lo, hi, x0, max_iter: int = 60):
+    """The zero of F_n in [lo, hi] (F_n(lo) > 0 >= F_n(hi)) by safeguarded Newton, started at x0 in [lo, hi];
+    each case leaves as soon as its step is <= 1e-14 t. b, w: (n, J) [N, rad/s]; lo, hi, x0: (n,) [s]."""
+    out = x0.copy()
     idx = np.arange(b.shape[0])
-    x = hi.copy()
+    x = x0.copy()
     bt, wt = b.T, w.T  # (J, m) rows
     bwt = bt * wt
     for _ in range(max_iter):
@@ -363,8 +364,11 @@ def _peak_chunk(b, w, ppp, candidates):
     dt = (2.0 * np.pi / w_max) / ppp
     f = _force_grid(b, w, dt)  # (n, m): columns are grid times
     k_end = (f[:, 1:] <= 0.0).argmax(axis=1) + 1  # every case has one (_force_grid ran until then)
-    # end of contact: safeguarded Newton between grid points k_end-1 (F > 0) and k_end (F <= 0)
-    end = _end_of_contact(b, w, dt * (k_end - 1), dt * k_end)
+    # end of contact: safeguarded Newton between grid points k_end-1 (F > 0) and k_end (F <= 0), from
+    # the chord's zero (error O(dt^2) instead of O(dt): two to three fewer iterations)
+    rows = np.arange(n)
+    f_pos, f_neg = f[rows, k_end - 1], f[rows, k_end]
+    end = _end_of_contact(b, w, dt * (k_end - 1), dt * k_end, dt * (k_end - f_neg / (f_neg - f_pos)))
     # candidate maxima: the ``candidates`` largest grid-local maxima inside the contact (one per hump)
     m = f.shape[1]
     local = np.zeros(f.shape, dtype=bool)
@@ -388,6 +392,13 @@ def _peak_chunk(b, w, ppp, candidates):
     tc = dt[ci] * ki
     t_lo = np.maximum(tc - dt[ci], 0.0)
     t_hi = np.minimum(tc + dt[ci], end[ci])
+    # Newton starts at the vertex of the parabola through the three grid points (within half a step)
+    km = np.maximum(ki, 1)
+    fm, f0, fp = f[ci, km - 1], f[ci, km], f[ci, km + 1]
+    curv = fm - 2.0 * f0 + fp
+    with np.errstate(divide="ignore", invalid="ignore"):
+        shift = np.where((ki > 0) & (curv < 0), 0.5 * (fm - fp) / curv, 0.0)
+    tc = np.clip(tc + dt[ci] * np.clip(shift, -0.5, 0.5), t_lo, t_hi)
     bc, wc = b[ci], w[ci]
     tc = _refine_maxima(bc, wc, tc, t_lo, t_hi)
     fc = _series(bc, wc, tc, 0)
