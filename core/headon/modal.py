@@ -359,7 +359,7 @@ def _refine_maxima(b, w, tc, t_lo, t_hi, max_iter: int = 30):
 
 
 def _peak_chunk(b, w, ppp, candidates):
-    n, j = b.shape
+    n = b.shape[0]
     w_max = w.max(axis=1)
     dt = (2.0 * np.pi / w_max) / ppp
     f = _force_grid(b, w, dt)  # (n, m): columns are grid times

@@ -278,3 +278,33 @@ def test_no_seed_draws_one_and_reports_it_so_the_run_can_be_repeated():
     assert isinstance(a.seed, int)
     assert a.coefficient == pytest.approx(b.coefficient, rel=1e-12)
     assert a.error_percent == b.error_percent
+
+
+def test_two_process_pass_one_gives_the_serial_rule():
+    """Pass 1 in a pool of 2 spawned processes (4 blocks of 1024) gives the serial rule: exponents,
+    coefficient, r^2 and percentiles identical to 1e-12 (the same blocks are evaluated by the same code)."""
+    kw = dict(terms=EQ61_TERMS, samples=4096, seed=4, block=1024)
+    serial = synthesize_rule(arctic(), EQ61_RANGES, workers=1, **kw)
+    pooled = synthesize_rule(arctic(), EQ61_RANGES, workers=2, **kw)
+    assert np.allclose(pooled.exponents, serial.exponents, rtol=0, atol=1e-12)
+    assert pooled.coefficient == pytest.approx(serial.coefficient, rel=1e-12)
+    assert pooled.r2 == pytest.approx(serial.r2, abs=1e-12)
+    assert pooled.error_percent == serial.error_percent
+    assert pooled.refusals == serial.refusals and pooled.fitted == serial.fitted
+
+
+def test_workers_default_is_serial_below_two_blocks_and_refuses_zero(monkeypatch):
+    """resolve_workers: 1 below 2^17 samples, min(2, cpus) from 2^17, $FMAX_SYNTHESIS_WORKERS overrides;
+    workers = 0 is refused naming the field."""
+    import os
+
+    from core.studies.synthesis import PARALLEL_MIN_SAMPLES, WORKERS_ENV, resolve_workers
+
+    monkeypatch.delenv(WORKERS_ENV, raising=False)
+    assert resolve_workers(None, PARALLEL_MIN_SAMPLES - 1) == 1
+    assert resolve_workers(None, PARALLEL_MIN_SAMPLES) == min(2, os.cpu_count() or 1)
+    monkeypatch.setenv(WORKERS_ENV, "1")
+    assert resolve_workers(None, 10**6) == 1
+    with pytest.raises(PhysicalInputError) as e:
+        resolve_workers(0, 10)
+    assert e.value.field == "workers"
