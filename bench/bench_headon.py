@@ -17,7 +17,9 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from core.constants import G, KNOT, RHO_W  # noqa: E402
 from core.headon.analytical import fmax_batch  # noqa: E402
-from core.headon.system import HeadOnParams  # noqa: E402
+from core.headon.system import HeadOnParams, build_system  # noqa: E402
+
+import baseline_modal  # noqa: E402  (bench/, the solver before the speed work)
 
 
 def arctic(kappa, speed_kn=4.0, modes=1):
@@ -46,6 +48,23 @@ def bench_vectorised(n_cases=100_000, n_loop=500, modes=1):
     return rate_vec, rate_loop
 
 
+def bench_vs_baseline(n_cases=100_000, modes=1, repeats=3):
+    """Vectorised cases/s against the pre-speed roots + peak search, interleaved in this run (best of ``repeats``)."""
+    rng = np.random.default_rng(1)
+    p = arctic(rng.uniform(0.05, 1.0, n_cases), modes=modes)
+    new, old = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        _, _, peak = fmax_batch(p)
+        new.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        ref = baseline_modal.find_peak(baseline_modal.solve_modal(build_system(p)), points_per_period=8)
+        old.append(time.perf_counter() - t0)
+    assert np.allclose(peak.fmax_n, ref.fmax_n, rtol=1e-12, atol=0)
+    print(f"vectorised ({modes} bending mode(s)) vs baseline: {n_cases / min(new):,.0f} vs {n_cases / min(old):,.0f} cases/s, "
+          f"ratio {min(old) / min(new):.2f}x")
+
+
 def bench_rest(n=200):
     from fastapi.testclient import TestClient
 
@@ -67,6 +86,7 @@ def bench_rest(n=200):
 
 
 if __name__ == "__main__":
+    bench_vs_baseline(modes=1)
     bench_vectorised(modes=0)
     bench_vectorised(modes=1)
     bench_vectorised(modes=3, n_cases=50_000)

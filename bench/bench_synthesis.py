@@ -1,9 +1,11 @@
 """Benchmark: design-rule synthesis end to end (sample, solve, fit) vs the exact solver alone.
 
-Run: .venv/bin/python bench/bench_synthesis.py [n_samples] [n_moment]
+Run: .venv/bin/python bench/bench_synthesis.py [n_samples] [n_moment] [--serial]
 Target (issue 15): 10^6 samples end to end <= 10 s on this machine (2 cores). Printed beside it, in
-the same run: the solver's cases/s alone (fmax_batch on the same kind of samples) and the ratio,
-the moment target's cost per 10^5 samples, and the peak resident memory of the process.
+the same run: the solver's cases/s alone (fmax_batch on the same kind of samples) against the
+pre-speed solver (bench/baseline_modal.py), timed interleaved, as a ratio; the end-to-end time with
+pass 1 in 2 processes and (``--serial``) in one, as a ratio; the moment target's cost per 10^5
+samples, and the peak resident memory of the process.
 Case: M.V. ARCTIC (one bending mode, consistent distribution) over beta 20-40 deg, kappa 0.1-1,
 2-10 kn, geosims 0.5-2 (log), eq 61's four terms, Sobol, seed 1.
 """
@@ -20,8 +22,10 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from core.constants import G, KNOT, RHO_W  # noqa: E402
-from core.headon.analytical import fmax_batch  # noqa: E402
-from core.headon.system import HeadOnParams  # noqa: E402
+from core.headon.analytical import PEAK_POINTS_PER_PERIOD, fmax_batch, with_mode_mass_shape  # noqa: E402
+from core.headon.system import HeadOnParams, build_system  # noqa: E402
+
+import baseline_modal  # noqa: E402  (bench/, the solver before the speed work)
 from core.studies.synthesis import Range, case_batch, draw_samples, synthesize_rule  # noqa: E402
 
 ARCTIC = HeadOnParams(
@@ -43,22 +47,41 @@ def peak_rss_mb() -> float:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
-def bench_solver(n=2**16):
+def baseline_fmax_batch(p):
+    """fmax_batch with the pre-speed roots and peak search (same system, same grid density)."""
+    system = build_system(with_mode_mass_shape(p, "consistent"))
+    modal = baseline_modal.solve_modal(system)
+    return baseline_modal.find_peak(modal, points_per_period=PEAK_POINTS_PER_PERIOD)
+
+
+def bench_solver(n=2**16, repeats=3):
+    """Solver cases/s, new and baseline interleaved (best of ``repeats`` each); also checks they agree."""
     p = case_batch(ARCTIC, draw_samples(RANGES, n, seed=2))
-    fmax_batch(case_batch(ARCTIC, draw_samples(RANGES, 256, seed=3)), mass_distribution="consistent")  # warm up
-    t0 = time.perf_counter()
-    fmax_batch(p, mass_distribution="consistent")
-    rate = n / (time.perf_counter() - t0)
-    print(f"solver alone (fmax_batch, same ranges): {n} cases at {rate:,.0f} cases/s")
+    warm = case_batch(ARCTIC, draw_samples(RANGES, 256, seed=3))
+    fmax_batch(warm, mass_distribution="consistent")
+    baseline_fmax_batch(warm)
+    new, old = [], []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        _, _, peak = fmax_batch(p, mass_distribution="consistent")
+        new.append(time.perf_counter() - t0)
+        t0 = time.perf_counter()
+        ref = baseline_fmax_batch(p)
+        old.append(time.perf_counter() - t0)
+    dev = float(np.max(np.abs(peak.fmax_n / ref.fmax_n - 1.0)))
+    rate, rate_old = n / min(new), n / min(old)
+    print(f"solver alone (fmax_batch, same ranges): {n} cases at {rate:,.0f} cases/s; baseline {rate_old:,.0f} cases/s; "
+          f"ratio {rate / rate_old:.2f}x (interleaved, best of {repeats}); max |Fmax/Fmax_baseline - 1| = {dev:.1e}")
     return rate
 
 
-def bench_end_to_end(n, target="fmax_normal_n"):
+def bench_end_to_end(n, target="fmax_normal_n", workers=None):
     t0 = time.perf_counter()
-    res = synthesize_rule(ARCTIC, RANGES, target=target, terms=TERMS, samples=n, seed=1, sampling="sobol")
+    res = synthesize_rule(ARCTIC, RANGES, target=target, terms=TERMS, samples=n, seed=1, sampling="sobol",
+                          workers=workers)
     wall = time.perf_counter() - t0
-    print(f"synthesis {target}: {n:,} samples in {wall:.2f} s = {n / wall:,.0f} samples/s "
-          f"(exact model {res.solve_seconds:.2f} s, sampling + fit + pass 2 {wall - res.solve_seconds:.2f} s)")
+    print(f"synthesis {target} (workers {workers or 'auto'}): {n:,} samples in {wall:.2f} s = {n / wall:,.0f} samples/s "
+          f"(waited on the exact model {res.solve_seconds:.2f} s, the rest {wall - res.solve_seconds:.2f} s)")
     print(f"  {res.formula}   r2 {res.r2:.5f}, refused {res.refused}")
     e = res.error_percent
     print(f"  rule error %: min {e.min:+.2f} p5 {e.p5:+.2f} p50 {e.p50:+.2f} p95 {e.p95:+.2f} max {e.max:+.2f}; "
@@ -70,10 +93,15 @@ def bench_end_to_end(n, target="fmax_normal_n"):
 
 
 def main():
-    n = int(float(sys.argv[1])) if len(sys.argv) > 1 else 10**6
-    n_moment = int(float(sys.argv[2])) if len(sys.argv) > 2 else 10**5
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    n = int(float(args[0])) if args else 10**6
+    n_moment = int(float(args[1])) if len(args) > 1 else 10**5
     rate = bench_solver()
-    wall, _ = bench_end_to_end(n)
+    wall, res = bench_end_to_end(n)
+    if "--serial" in sys.argv:
+        wall_1, res_1 = bench_end_to_end(n, workers=1)
+        same = max(abs(a - b) for a, b in zip(res.exponents, res_1.exponents))
+        print(f"serial / auto-parallel wall: {wall_1 / wall:.2f}x; max |exponent difference| {same:.1e}")
     print(f"end to end {n / wall:,.0f} samples/s vs solver alone {rate:,.0f} cases/s: ratio {n / wall / rate:.2f} "
           f"(target: 10^6 in <= 10 s, i.e. >= 100,000 samples/s; {'met' if wall * 1e6 / n <= 10 else 'NOT met'}: "
           f"{wall * 1e6 / n:.1f} s per 10^6)")
