@@ -293,18 +293,13 @@ def test_two_process_pass_one_gives_the_serial_rule():
     assert pooled.refusals == serial.refusals and pooled.fitted == serial.fitted
 
 
-def test_workers_default_is_serial_below_two_blocks_and_refuses_zero(monkeypatch):
-    """resolve_workers: 1 below 2^17 samples, min(2, cpus) from 2^17, $FMAX_SYNTHESIS_WORKERS overrides;
-    workers = 0 is refused naming the field."""
-    import os
+def test_workers_default_is_serial_below_two_blocks_and_refuses_zero():
+    """resolve_workers: serial unless asked; a pool only from 2^17 samples; workers = 0 is refused naming the field."""
+    from core.studies.synthesis import PARALLEL_MIN_SAMPLES, resolve_workers
 
-    from core.studies.synthesis import PARALLEL_MIN_SAMPLES, WORKERS_ENV, resolve_workers
-
-    monkeypatch.delenv(WORKERS_ENV, raising=False)
-    assert resolve_workers(None, PARALLEL_MIN_SAMPLES - 1) == 1
-    assert resolve_workers(None, PARALLEL_MIN_SAMPLES) == min(2, os.cpu_count() or 1)
-    monkeypatch.setenv(WORKERS_ENV, "1")
-    assert resolve_workers(None, 10**6) == 1
+    assert resolve_workers(None, 10**7) == 1
+    assert resolve_workers(2, PARALLEL_MIN_SAMPLES - 1) == 1
+    assert resolve_workers(2, PARALLEL_MIN_SAMPLES) == 2
     with pytest.raises(PhysicalInputError) as e:
         resolve_workers(0, 10)
     assert e.value.field == "workers"

@@ -63,7 +63,7 @@ from core.studies.synthesis.exact import (
 )
 from core.studies.synthesis.fit import TERM_SPREAD_MIN, ErrorPercentiles
 from core.studies.synthesis.formula import EQ61_COEFFICIENT, EQ61_EXPONENTS, format_formula, rule_value
-from core.studies.synthesis.parallel import PARALLEL_MIN_SAMPLES, WORKERS_ENV, evaluate_blocks, resolve_workers
+from core.studies.synthesis.parallel import PARALLEL_MIN_SAMPLES, evaluate_blocks, resolve_workers
 from core.studies.synthesis.rule import (
     MAX_SAMPLES,
     Eq61Comparison,
@@ -84,7 +84,7 @@ from core.studies.synthesis.sampling import (
 
 __all__ = [
     "BLOCK", "EQ61_COEFFICIENT", "EQ61_EXPONENTS", "MAX_SAMPLES", "MOMENT_CHUNK", "MOMENT_STATIONS",
-    "PARALLEL_MIN_SAMPLES", "SAMPLINGS", "TARGETS", "TERMS", "TERM_SPREAD_MIN", "VARIABLES", "WORKERS_ENV",
+    "PARALLEL_MIN_SAMPLES", "SAMPLINGS", "TARGETS", "TERMS", "TERM_SPREAD_MIN", "VARIABLES",
     "Eq61Comparison", "ErrorPercentiles", "ExactBatch", "Range", "SynthesisCancelled", "SynthesisResult",
     "case_batch", "draw_samples", "evaluate_blocks", "evaluate_exact", "floe_mass_kg", "format_formula",
     "resolve_workers", "rule_value", "sample_blocks", "synthesize_rule", "term_values", "validate_ranges",

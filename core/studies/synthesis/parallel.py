@@ -24,22 +24,18 @@ from core.studies.synthesis.exact import ExactBatch, evaluate_exact
 #: Sample count from which synthesize_rule evaluates blocks in a process pool by default (2^17: two blocks).
 PARALLEL_MIN_SAMPLES = 2**17
 #: Environment variable that overrides the default number of workers (1 = always serial).
-WORKERS_ENV = "FMAX_SYNTHESIS_WORKERS"
 
 
 def resolve_workers(workers: int | None, samples: int) -> int:
-    """Number of processes for pass 1: ``workers`` if given, else $FMAX_SYNTHESIS_WORKERS, else
-    min(2, cpu count) when samples >= PARALLEL_MIN_SAMPLES and 1 below."""
+    """Number of processes for pass 1: serial (1) unless ``workers`` > 1 is asked for and there are at
+    least PARALLEL_MIN_SAMPLES samples. Serial is the default: a spawned worker pays its imports
+    (1-2 s) and the pool only wins on idle cores; the caller (a job, the bench) decides."""
     if workers is None:
-        env = os.environ.get(WORKERS_ENV)
-        if env:
-            workers = int(env)
-        else:
-            workers = min(2, os.cpu_count() or 1) if samples >= PARALLEL_MIN_SAMPLES else 1
+        return 1
     workers = int(workers)
     if workers < 1:
         raise PhysicalInputError("workers", "workers must be >= 1")
-    return workers
+    return workers if samples >= PARALLEL_MIN_SAMPLES else 1
 
 
 def evaluate_blocks(base: HeadOnParams, blocks: Iterable[Mapping[str, np.ndarray]], *, workers: int = 1,
