@@ -11,7 +11,6 @@ blocks are in flight (bounded memory). The pool is used for ``samples >= PARALLE
 from __future__ import annotations
 
 import multiprocessing
-import os
 from collections import deque
 from collections.abc import Iterable, Iterator, Mapping
 from concurrent.futures import ProcessPoolExecutor
