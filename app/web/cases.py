@@ -18,7 +18,7 @@ from app.deps import Cases, Owner
 from app.schemas.cases import NAME_MAX, NOTES_MAX, POLAR_CLASS_CHOICES, CaseRequest
 from app.services.cases import CaseNotFound, build_commit, case_file, case_request, create_case, update_case
 from app.web.forms import FORM_ERROR, FormState, add_validation_errors, default_state, form_values, validate_form
-from app.web.pdf import render_pdf
+from app.web.pdf import PdfUnavailable, render_pdf
 from app.web.report import METHOD_DOCS, RESULT_ROWS, case_options, fmt, render_report, report_data, results_csv
 from app.web.templating import render
 from core.headon.system import PhysicalInputError
@@ -116,6 +116,8 @@ def case_pdf(case_id: str, owner: Owner, store: Cases, revision: str | None = No
         pdf = render_pdf(_report_html(store, case, owner, pdf=True), case)
     except (PhysicalInputError, ArithmeticError, ValueError) as exc:
         return _solve_error(case, exc)
+    except PdfUnavailable as exc:
+        return PlainTextResponse(str(exc), status_code=503)
     name = f"{case['id']}-r{case['revision']}-report.pdf"
     return Response(pdf, media_type="application/pdf", headers={"Content-Disposition": f'attachment; filename="{name}"'})
 

@@ -36,11 +36,19 @@ figure, table.titleblock, svg {{ break-inside: avoid; page-break-inside: avoid; 
 """
 
 
+class PdfUnavailable(RuntimeError):
+    """WeasyPrint or its system libraries (pango, harfbuzz) are not installed on this host."""
+
+
 def render_pdf(html: str, case: dict, base_url: str = "") -> bytes:
     """PDF bytes of the report ``html`` of ``case`` (a saved revision's dict)."""
-    from weasyprint import CSS, HTML
+    try:
+        from weasyprint import CSS, HTML
+    except (ImportError, OSError) as exc:  # OSError: libpango not found
+        raise PdfUnavailable(f"the PDF renderer is not available on this server ({exc}); the HTML report "
+                             "prints to A4 from the browser") from None
 
     return HTML(string=html, base_url=base_url or None).write_pdf(stylesheets=[CSS(string=page_css(case))])
 
 
-__all__ = ["css_string", "page_css", "render_pdf", "running_header"]
+__all__ = ["PdfUnavailable", "css_string", "page_css", "render_pdf", "running_header"]
