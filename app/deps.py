@@ -1,5 +1,10 @@
 """FastAPI dependencies shared by the REST routers (``app.api``) and the HTML pages (``app.web``),
-as ``Annotated`` aliases: the settings, the caller's job owner (API key) and the running job service."""
+as ``Annotated`` aliases: the settings, the caller's job owner (API key) and the running job service.
+
+The API key is the ``ApiKey`` security scheme of the OpenAPI document (header ``X-API-Key``). The
+HTML job pages may carry it instead in a signed session cookie (``app.web.jobs``: entered once,
+HttpOnly, SameSite=Strict, expiring). Without keys (open mode) every caller is ``anonymous``, but
+quotas count per client address (``quota_key``), so one client cannot use up everyone's share."""
 
 from __future__ import annotations
 
@@ -7,24 +12,67 @@ import hashlib
 import hmac
 from typing import Annotated
 
-from fastapi import Depends, Header, HTTPException, Request
+from fastapi import Depends, HTTPException, Request, Security
+from fastapi.security import APIKeyHeader
 
 from app.jobs.service import JobService
 from app.settings import Settings, get_settings
 
 SettingsDep = Annotated[Settings, Depends(get_settings)]
 
+#: the OpenAPI security scheme of the jobs API (named ApiKey in components.securitySchemes)
+api_key_scheme = APIKeyHeader(name="X-API-Key", scheme_name="ApiKey", auto_error=False,
+                              description="API key, required when the service has FMAX_API_KEYS")
 
-def job_owner(settings: SettingsDep, x_api_key: Annotated[str | None, Header(description="API key (when the service has FMAX_API_KEYS)")] = None) -> str:
-    """'anonymous' when the service is open; else the id of the caller's key (401 without a valid one)."""
-    keys = [k.strip() for k in (settings.api_keys or "").split(",") if k.strip()]
+from app.session import SESSION_COOKIE  # noqa: E402
+
+
+def configured_keys(settings: Settings) -> list[str]:
+    return [k.strip() for k in (settings.api_keys or "").split(",") if k.strip()]
+
+
+def key_owner(settings: Settings, key: str | None) -> str | None:
+    """The owner id of a valid key ('anonymous' in open mode), None for a missing or wrong key."""
+    keys = configured_keys(settings)
     if not keys:
         return "anonymous"
-    if x_api_key:
+    if key:
         for k in keys:
-            if hmac.compare_digest(k.encode(), x_api_key.encode()):
+            if hmac.compare_digest(k.encode(), key.encode()):
                 return "key:" + hashlib.sha256(k.encode()).hexdigest()[:16]
+    return None
+
+
+def session_owner(request: Request, settings: Settings) -> str | None:
+    """The owner of a valid session cookie of the HTML pages (None without one)."""
+    raw = request.cookies.get(SESSION_COOKIE)
+    if not raw:
+        return None
+    from app.session import read_session
+
+    data = read_session(settings, raw)
+    return data.get("owner") if data else None
+
+
+def job_owner(request: Request, settings: SettingsDep,
+              x_api_key: Annotated[str | None, Security(api_key_scheme)] = None) -> str:
+    """'anonymous' when the service is open; else the id of the caller's key (401 without a valid one).
+    A signed session cookie of the HTML pages counts as the key it was made from."""
+    owner = key_owner(settings, x_api_key)
+    if owner is not None:
+        return owner
+    owner = session_owner(request, settings)
+    if owner is not None:
+        return owner
     raise HTTPException(401, "a valid X-API-Key header is required", headers={"WWW-Authenticate": "X-API-Key"})
+
+
+def quota_key(request: Request, owner: Annotated[str, Depends(job_owner)]) -> str:
+    """Whose quota a submission counts against: the key, or (open mode) the client address."""
+    if owner != "anonymous":
+        return owner
+    host = request.client.host if request.client else "unknown"
+    return "addr:" + hashlib.sha256(host.encode()).hexdigest()[:16]
 
 
 def job_service(request: Request) -> JobService:
@@ -35,4 +83,5 @@ def job_service(request: Request) -> JobService:
 
 
 Owner = Annotated[str, Depends(job_owner)]
+QuotaKey = Annotated[str, Depends(quota_key)]
 Jobs = Annotated[JobService, Depends(job_service)]

@@ -31,3 +31,66 @@ def mount_docs(app: FastAPI, docs_url: str = "/docs") -> None:
         if name not in _FILES:
             return HTMLResponse("not found", status_code=404)
         return FileResponse(str(root / name), media_type=_FILES[name], headers={"Cache-Control": "public, max-age=86400"})
+
+
+# ---------------------------------------------------------------------------------- the OpenAPI document
+
+CONTACT = {"name": "fmax maintainers", "url": "https://github.com/fmax-tp12734e/fmax"}
+LICENSE = {"name": "MIT", "identifier": "MIT"}
+SERVERS = [{"url": "/", "description": "this service (relative to the host that serves this document)"}]
+
+
+def _errors_for(path: str, method: str, op: dict) -> list[int]:
+    codes = [422]
+    if "requestBody" in op:
+        codes += [413, 415]
+    if "{" in path:
+        codes.append(404)
+    if op.get("security"):
+        codes.append(401)
+    if op.get("operationId") == "jobs_create":
+        codes.append(429)
+    return codes
+
+
+def build_openapi(app: FastAPI) -> dict:
+    """FastAPI's document plus: one error schema (``ErrorResponse``) on every operation's 4xx answers
+    (422, and 404/413/415/401/429 where they can happen), the API key as a security scheme,
+    ``servers``, ``info.contact`` and ``info.license``."""
+    from fastapi.openapi.utils import get_openapi
+
+    from app.errors import ERROR_DESCRIPTIONS
+
+    if app.openapi_schema:
+        return app.openapi_schema
+    doc = get_openapi(title=app.title, version=app.version, description=app.description, routes=app.routes,
+                      servers=SERVERS, contact=CONTACT, license_info=LICENSE)
+    doc["openapi"] = "3.1.0"
+    schemas = doc.setdefault("components", {}).setdefault("schemas", {})
+    for name in ("HTTPValidationError", "ValidationError"):
+        schemas.pop(name, None)
+    if "ErrorResponse" not in schemas:
+        from app.errors import ErrorResponse
+
+        js = ErrorResponse.model_json_schema(ref_template="#/components/schemas/{model}")
+        schemas.update(js.pop("$defs", {}))
+        schemas["ErrorResponse"] = js
+    for path, item in doc.get("paths", {}).items():
+        for method, op in item.items():
+            if not isinstance(op, dict) or "responses" not in op:
+                continue
+            if path in ("/healthz", "/metrics"):
+                op["responses"].pop("422", None)
+                op["security"] = []
+                continue
+            for code in _errors_for(path, method, op):
+                r = op["responses"].setdefault(str(code), {})
+                r["description"] = r.get("description") or ERROR_DESCRIPTIONS[code]
+                if r["description"] in ("Validation Error", "Successful Response"):
+                    r["description"] = ERROR_DESCRIPTIONS[code]
+                r["content"] = {"application/json": {"schema": {"$ref": "#/components/schemas/ErrorResponse"}}}
+            for code, r in op["responses"].items():
+                if code.startswith(("4", "5")) and "content" not in r:
+                    r["content"] = {"application/json": {"schema": {"$ref": "#/components/schemas/ErrorResponse"}}}
+    app.openapi_schema = doc
+    return doc

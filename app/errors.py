@@ -1,14 +1,40 @@
-"""Errors at the HTTP edge: every bad or physically impossible input is a 422 naming the field."""
+"""Errors at the HTTP edge: every bad or physically impossible input is a 422 naming the field.
+
+One error body for every 4xx answer (``ErrorResponse``): ``{"detail": [{"loc", "msg", "type"}]}`` for
+input errors, ``{"detail": "..."}`` for the others (404, 401, 413, 415, 429). Locations name the
+user's fields only: pydantic's internal union branches (``function-after[...]``, ``literal[...]``,
+model names) and the job-kind tag of the discriminated job union are removed.
+"""
 
 from __future__ import annotations
 
+import math
+from typing import Any
+
 from fastapi import Request
 from fastapi.responses import JSONResponse
+from pydantic import BaseModel, ConfigDict, Field
 
 from core.headon.system import PhysicalInputError
 from core.rules import RuleInputError
 from core.shoulder import ShoulderInputError
 from app.sweep import SweepError
+
+
+class ErrorItem(BaseModel):
+    """One input error: where (``loc``, from ``body``/``query``/``path``) and why."""
+
+    model_config = ConfigDict(extra="allow", title="ErrorItem")
+    loc: list[str | int] = Field(description="path of the offending value, e.g. [\"body\", \"ship\", \"length_m\"]")
+    msg: str = Field(description="the reason, in words")
+    type: str = Field(description="machine-readable error type (missing, greater_than, finite_number, physical, ...)")
+
+
+class ErrorResponse(BaseModel):
+    """The body of every 4xx answer: a list of input errors (422) or a message (other codes)."""
+
+    model_config = ConfigDict(title="ErrorResponse")
+    detail: list[ErrorItem] | str
 
 
 def physical_error_detail(field: str, message: str, kind: str = "physical") -> list[dict]:
@@ -31,6 +57,69 @@ async def arithmetic_handler(request: Request, exc: Exception) -> JSONResponse:
 HANDLED = (PhysicalInputError, ShoulderInputError, RuleInputError, SweepError)
 
 
+def json_safe(value: Any) -> Any:
+    """A value that strict JSON can carry: non-finite floats (NaN, +-Infinity, 1e309) become strings."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return "NaN" if math.isnan(value) else ("Infinity" if value > 0 else "-Infinity")
+    if isinstance(value, dict):
+        return {str(k): json_safe(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_safe(v) for v in value]
+    if isinstance(value, (str, int, bool)) or value is None:
+        return value
+    return str(value)
+
+
+def _internal(part: Any) -> bool:
+    """A loc element that pydantic adds for a union branch, not a field of the user's JSON."""
+    return isinstance(part, str) and (
+        "[" in part or "(" in part or (part[:1].isupper() and part.isidentifier())
+        or part in ("float", "int", "str", "bool", "list", "dict", "none", "function-after", "function-before"))
+
+
+def clean_loc(loc, kinds: frozenset[str] = frozenset(), tagged: bool = False) -> list:
+    """The user's path: without pydantic's union-branch names and the job-kind tag after ``body``."""
+    out = [p for p in loc if not _internal(p)]
+    if tagged and len(out) >= 2 and out[0] == "body" and out[1] in kinds:
+        out.pop(1)
+    return out
+
+
+def clean_errors(errors, path: str = "", kinds=frozenset()) -> list[dict]:
+    """``kinds``: the job-kind tags of the discriminated job union (removed from POST /api/v1/jobs locs)."""
+    tagged = path.rstrip("/") == "/api/v1/jobs"
+    kinds = frozenset(kinds() if callable(kinds) else kinds) if tagged else frozenset()
+    out, seen = [], set()
+    for e in errors:
+        loc = clean_loc(e.get("loc", ()), kinds, tagged)
+        typ = e.get("type", "value_error")
+        if typ in ("union_tag_invalid", "union_tag_not_found") and loc[-1:] != ["kind"]:
+            loc.append("kind")
+        msg = e.get("msg", "")
+        if typ == "finite_number":
+            msg = "must be a finite number (NaN, Infinity and overflowing literals such as 1e309 are not numbers)"
+        item = {"loc": loc, "msg": msg, "type": typ}
+        if "input" in e:
+            item["input"] = json_safe(e["input"])
+        if e.get("ctx"):
+            item["ctx"] = json_safe(e["ctx"])
+        key = (tuple(map(str, loc)), msg)
+        if key not in seen:
+            seen.add(key)
+            out.append(item)
+    return out
+
+
+def make_validation_handler(kinds=frozenset()):
+    """The 422 handler of RequestValidationError: user paths, JSON-safe inputs (a NaN input is not
+    a 500). ``kinds`` (a callable -> names) are the job-kind tags to drop from job-submission locs."""
+
+    async def validation_handler(request: Request, exc) -> JSONResponse:
+        return JSONResponse(status_code=422, content={"detail": clean_errors(exc.errors(), request.url.path, kinds)})
+
+    return validation_handler
+
+
 async def http_exception_handler(request: Request, exc) -> JSONResponse:
     """A body that is not even text (undecodable bytes) is bad input like any other: 422, not 400."""
     from fastapi.exception_handlers import http_exception_handler as default
@@ -40,8 +129,20 @@ async def http_exception_handler(request: Request, exc) -> JSONResponse:
     return await default(request, exc)
 
 
+_ERR = {"application/json": {"schema": {"$ref": "#/components/schemas/ErrorResponse"}}}
+
+ERROR_DESCRIPTIONS = {
+    401: "a valid X-API-Key header is required (when the service has FMAX_API_KEYS)",
+    404: "no such resource for this caller",
+    413: "request body too large",
+    415: "the body is not JSON (Content-Type must be application/json)",
+    422: "invalid input: the field path and the reason",
+    429: "over a quota or the queue is full; retry after Retry-After seconds",
+    503: "the request did not finish within the service's request timeout, or the job service is not running",
+}
+
 COMMON_RESPONSES = {
-    413: {"description": "request body too large"},
-    422: {"description": "invalid input: the field path and the reason"},
-    503: {"description": "the request did not finish within the service's request timeout"},
+    413: {"description": ERROR_DESCRIPTIONS[413], "model": ErrorResponse},
+    422: {"description": ERROR_DESCRIPTIONS[422], "model": ErrorResponse},
+    503: {"description": ERROR_DESCRIPTIONS[503], "model": ErrorResponse},
 }

@@ -5,6 +5,7 @@ from __future__ import annotations
 from contextlib import asynccontextmanager
 
 from fastapi import FastAPI
+from fastapi.exceptions import RequestValidationError
 from fastapi.middleware.cors import CORSMiddleware
 from fastapi.responses import PlainTextResponse
 from starlette.exceptions import HTTPException as StarletteHTTPException
@@ -14,8 +15,10 @@ from app import __version__
 from app.api import headon, numerical, rules, shoulder, studies
 from app.api import jobs as jobs_api
 from app.jobs.service import job_service_lifespan
-from app.docs import mount_docs
-from app.errors import COMMON_RESPONSES, HANDLED, arithmetic_handler, http_exception_handler, physical_input_handler
+from app.docs import build_openapi, mount_docs
+from app.errors import (COMMON_RESPONSES, HANDLED, arithmetic_handler, http_exception_handler, make_validation_handler,
+                        physical_input_handler)
+from app.jobs.registry import kind_names
 from app.observability import ObservabilityMiddleware, configure_logging, metrics_response
 from app.settings import get_settings
 from app.web import jobs as web_jobs
@@ -47,13 +50,16 @@ def create_app() -> FastAPI:
     app.add_middleware(ObservabilityMiddleware, timeout_s=settings.request_timeout_s)
     if settings.cors_origins:
         app.add_middleware(CORSMiddleware, allow_origins=settings.split(settings.cors_origins),
-                           allow_methods=["GET", "POST", "DELETE"], allow_headers=["content-type", "x-api-key"])
+                           allow_methods=["GET", "POST", "DELETE"], allow_headers=["content-type", "x-api-key", "x-request-id"],
+                           expose_headers=["Location", "Retry-After", "X-Request-ID", "Allow"])
     app.add_middleware(TrustedHostMiddleware, allowed_hosts=settings.split(settings.allowed_hosts) or ["*"])
     mount_docs(app)
     for exc in HANDLED:
         app.add_exception_handler(exc, physical_input_handler)
     app.add_exception_handler(ArithmeticError, arithmetic_handler)
     app.add_exception_handler(StarletteHTTPException, http_exception_handler)
+    app.add_exception_handler(RequestValidationError, make_validation_handler(kind_names))
+    app.openapi = lambda: build_openapi(app)
     app.include_router(headon.router)
     app.include_router(numerical.router)
     app.include_router(web_routes.router)

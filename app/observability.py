@@ -74,6 +74,23 @@ def allowed_methods(request: Request) -> str:
     return ", ".join(sorted(methods))
 
 
+def json_content_type(value: str) -> bool:
+    """application/json, application/<x>+json (charset and other parameters allowed)."""
+    media = value.split(";", 1)[0].strip().lower()
+    return media == "application/json" or (media.startswith("application/") and media.endswith("+json"))
+
+
+def unsupported_media(request: Request) -> Response | None:
+    """415 for a body of the JSON API (``/api/``) sent with a Content-Type that is not JSON."""
+    if request.method not in ("POST", "PUT", "PATCH") or not request.url.path.startswith("/api/"):
+        return None
+    ct = request.headers.get("content-type")
+    if ct is None or json_content_type(ct):
+        return None
+    return JSONResponse(status_code=415, headers={"Accept-Post": "application/json"}, content={
+        "detail": f"unsupported Content-Type {ct.split(';', 1)[0].strip()!r}: the API takes application/json bodies"})
+
+
 def _route(request: Request) -> str:
     route = request.scope.get("route")
     return getattr(route, "path", None) or "unmatched"
@@ -94,7 +111,7 @@ class ObservabilityMiddleware(BaseHTTPMiddleware):
         request.state.request_id = rid
         t0 = time.perf_counter()
         try:
-            response = await asyncio.wait_for(call_next(request), timeout=self.timeout_s)
+            response = unsupported_media(request) or await asyncio.wait_for(call_next(request), timeout=self.timeout_s)
         except asyncio.TimeoutError:
             response = JSONResponse(status_code=503, headers={"Retry-After": "5"}, content={"detail": (
                 f"the request did not finish within {self.timeout_s:g} s; submit long computations as jobs")})

@@ -39,6 +39,11 @@ class Settings(BaseSettings):
     cors_origins: str = Field(default="", description="comma-separated origins allowed by CORS; empty: no CORS")
     request_timeout_s: float = Field(default=60.0, gt=0, description="a request still computing after this gets 503")
     log_level: str = "INFO"
+    job_retention_days: float = Field(default=30.0, gt=0, description="finished jobs are removed this long after they finished")
+    max_sync_work: int = Field(default=5_000_000, ge=1000,
+                               description="work budget of one synchronous request (points x modes x time steps x table rows); above it: 422, use a job")
+    session_secret: str | None = Field(default=None, description="signs the HTML pages' session cookie; default derived from FMAX_API_KEYS")
+    session_max_age_s: int = Field(default=8 * 3600, ge=60, description="lifetime of the HTML pages' session cookie")
 
     @staticmethod
     def split(value: str) -> list[str]:

@@ -6,9 +6,10 @@ from pydantic import BaseModel, ConfigDict
 
 
 class Strict(BaseModel):
-    """Strict request model: JSON numbers only (``true`` is not a number), unknown fields rejected."""
+    """Strict request model: JSON numbers only (``true`` is not a number; NaN, Infinity and 1e309 are
+    not finite numbers), unknown fields rejected."""
 
-    model_config = ConfigDict(strict=True, extra="forbid", populate_by_name=False)
+    model_config = ConfigDict(strict=True, extra="forbid", populate_by_name=False, allow_inf_nan=False)
 
 
 class Out(BaseModel):
