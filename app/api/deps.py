@@ -2,6 +2,6 @@
 
 from __future__ import annotations
 
-from app.deps import Jobs, Owner, SettingsDep, job_owner, job_service
+from app.deps import Jobs, Owner, QuotaKey, SettingsDep, job_owner, job_service
 
-__all__ = ["Jobs", "Owner", "SettingsDep", "job_owner", "job_service"]
+__all__ = ["Jobs", "Owner", "QuotaKey", "SettingsDep", "job_owner", "job_service"]

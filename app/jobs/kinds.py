@@ -9,8 +9,8 @@ from pydantic import Field, model_validator
 from app.convert import headon_inputs, provenance, shoulder_case, shoulder_result
 from app.jobs.registry import register_kind
 from app.schemas.common import Strict
-from app.schemas.headon import HeadOnRequest
-from app.schemas.shoulder import ShoulderRequest
+from app.schemas.headon import HeadOnRequest, HeadOnResult
+from app.schemas.shoulder import ShoulderBatchResult, ShoulderRequest, ShoulderRunResult
 from app.services.shoulder import estimate_dict
 
 _HISTORY_KEYS = ("time_history", "ship_motion", "floe_motion", "contact_track_hull_m")
@@ -141,9 +141,11 @@ def run_headon_job(req: HeadOnRequest, progress, should_cancel) -> dict:
     return headon(req)
 
 
-register_kind("shoulder", ShoulderRequest, run_shoulder, check_shoulder, "3D shoulder impact (and the 1D estimate)")
+register_kind("shoulder", ShoulderRequest, run_shoulder, check_shoulder, "3D shoulder impact (and the 1D estimate)",
+              result_model=ShoulderRunResult)
 register_kind("shoulder_batch", ShoulderBatchRequest, run_shoulder_batch, check_shoulder_batch,
               "up to 1000 shoulder cases sharing dt_s and duration_s", split=split_shoulder_batch,
-              merge=merge_shoulder_batch)
-register_kind("headon", HeadOnRequest, run_headon_job, check_headon, "analytical head-on ram (as POST /api/v1/headon)")
+              merge=merge_shoulder_batch, result_model=ShoulderBatchResult)
+register_kind("headon", HeadOnRequest, run_headon_job, check_headon, "analytical head-on ram (as POST /api/v1/headon)",
+              result_model=HeadOnResult)
 from app.jobs import study_kinds  # noqa: E402,F401  (sweep kinds register on import)

@@ -163,9 +163,9 @@ class JobService:
 
     # ------------------------------------------------------------------ API side
 
-    def submit(self, kind: str, input_json: str, owner: str):
+    def submit(self, kind: str, input_json: str, owner: str, quota_key: str | None = None):
         job = self.store.submit(kind, input_json, owner, self.settings.max_queued_jobs,
-                                self.settings.max_active_jobs_per_owner)
+                                self.settings.max_active_jobs_per_owner, quota_key)
         self.wake()
         return job
 

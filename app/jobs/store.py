@@ -45,6 +45,7 @@ CREATE TABLE IF NOT EXISTS jobs (
     worker       TEXT,                              -- host:pid[ dask-address] of the current attempt
     error        TEXT,                              -- why it failed
     note         TEXT,                              -- why it was re-queued (restart, worker crash)
+    quota_key    TEXT,                              -- whose quota it counts against (owner, or open mode: client address)
     result       BLOB,
     result_codec TEXT                               -- 'json' | 'zlib+json'
 );
@@ -156,7 +157,9 @@ class JobStore:
     # ---------------------------------------------------------------- submission and reads
 
     def submit(self, kind: str, input_json: str, owner: str, max_queued: int | None = None,
-               max_active_per_owner: int | None = None) -> Job:
+               max_active_per_owner: int | None = None, quota_key: str | None = None) -> Job:
+        """Queue a job. The per-owner quota counts the jobs of ``quota_key`` when given (open mode:
+        the client address, so anonymous clients do not share one pool), else of ``owner``."""
         job_id = str(uuid.uuid4())
         now = time.time()
         with self._tx() as c:
@@ -165,13 +168,17 @@ class JobStore:
                 if n >= max_queued:
                     raise QueueFull(f"{n} jobs are queued (limit {max_queued}); retry later")
             if max_active_per_owner is not None:
-                (n,) = c.execute("SELECT count(*) FROM jobs WHERE owner = ? AND status IN ('queued', 'running')",
-                                 (owner,)).fetchone()
+                if quota_key is None:
+                    (n,) = c.execute("SELECT count(*) FROM jobs WHERE owner = ? AND status IN ('queued', 'running')",
+                                     (owner,)).fetchone()
+                else:
+                    (n,) = c.execute("SELECT count(*) FROM jobs WHERE quota_key = ? AND status IN ('queued', 'running')",
+                                     (quota_key,)).fetchone()
                 if n >= max_active_per_owner:
                     raise QueueFull(f"{n} of your jobs are queued or running (quota {max_active_per_owner}); retry later")
             c.execute(
-                "INSERT INTO jobs (id, kind, input, owner, status, created_at) VALUES (?, ?, ?, ?, 'queued', ?)",
-                (job_id, kind, input_json, owner, now),
+                "INSERT INTO jobs (id, kind, input, owner, status, created_at, quota_key) VALUES (?, ?, ?, ?, 'queued', ?, ?)",
+                (job_id, kind, input_json, owner, now, quota_key or owner),
             )
         return self.get(job_id)
 
@@ -184,7 +191,8 @@ class JobStore:
         row = self._conn().execute(q, args).fetchone()
         return Job(*row) if row else None
 
-    def list(self, owner: str | None, limit: int, offset: int, status: str | None = None) -> tuple[list[Job], int]:
+    def list(self, owner: str | None, limit: int, offset: int, status: str | None = None,
+             kind: str | None = None) -> tuple[list[Job], int]:
         where, args = [], []
         if owner is not None:
             where.append("owner = ?")
@@ -192,6 +200,9 @@ class JobStore:
         if status is not None:
             where.append("status = ?")
             args.append(status)
+        if kind is not None:
+            where.append("kind = ?")
+            args.append(kind)
         w = (" WHERE " + " AND ".join(where)) if where else ""
         c = self._conn()
         (total,) = c.execute(f"SELECT count(*) FROM jobs{w}", args).fetchone()
@@ -215,6 +226,28 @@ class JobStore:
             args += (owner,)
         self._conn().execute(q, args)
         return self.get(job_id, owner)
+
+    # ---------------------------------------------------------------- retention
+
+    def delete(self, job_id: str, owner: str | None = None) -> bool:
+        """Remove a finished job (True); a queued or running job is never removed (False)."""
+        q = "DELETE FROM jobs WHERE id = ? AND status NOT IN ('queued', 'running')"
+        args: tuple = (job_id,)
+        if owner is not None:
+            q += " AND owner = ?"
+            args += (owner,)
+        return self._conn().execute(q, args).rowcount == 1
+
+    def purge_finished_before(self, cutoff: float) -> int:
+        """Remove the jobs that finished before ``cutoff`` (unix s): the retention period's end."""
+        return self._conn().execute(
+            "DELETE FROM jobs WHERE status NOT IN ('queued', 'running') AND finished_at IS NOT NULL AND finished_at < ?",
+            (cutoff,)).rowcount
+
+    def count_active(self, quota_key: str) -> int:
+        """Queued + running jobs of one quota key (an owner, or in open mode a client address)."""
+        return self._conn().execute(
+            "SELECT count(*) FROM jobs WHERE quota_key = ? AND status IN ('queued', 'running')", (quota_key,)).fetchone()[0]
 
     # ---------------------------------------------------------------- dispatcher side
 

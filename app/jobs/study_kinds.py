@@ -12,8 +12,8 @@ from pydantic import Field, ValidationError, model_validator
 from app.convert import ensure_finite, provenance, shoulder_case
 from app.jobs.registry import register_kind
 from app.schemas.common import Strict
-from app.schemas.numerical import NumericalRequest
-from app.schemas.shoulder import ShoulderRequest
+from app.schemas.numerical import NumericalRequest, NumericalSweepResult
+from app.schemas.shoulder import ShoulderRequest, ShoulderSweepResult
 from app.schemas.sweep import HeadOnSweepRequest, HeadOnSweepResult
 from app.sweep import SweepError, sweep_inputs
 from core.constants import MN
@@ -217,9 +217,9 @@ def merge_shoulder_sweep(req: ShoulderSweepRequest, results: list[dict]) -> dict
 
 
 register_kind("headon_sweep", HeadOnSweepRequest, run_headon_sweep, check_headon_sweep,
-              "analytical head-on sweep (as POST /api/v1/headon/sweep)")
+              "analytical head-on sweep (as POST /api/v1/headon/sweep)", result_model=HeadOnSweepResult)
 register_kind("numerical_sweep", NumericalSweepRequest, run_numerical_sweep, check_numerical_sweep,
-              "numerical 2D rams swept over one input (batched RK4)")
+              "numerical 2D rams swept over one input (batched RK4)", result_model=NumericalSweepResult)
 register_kind("shoulder_sweep", ShoulderSweepRequest, run_shoulder_sweep, check_shoulder_sweep,
               "3D shoulder impacts swept over one input (RK4 batches, chunked over the workers)",
-              split=split_shoulder_sweep, merge=merge_shoulder_sweep)
+              split=split_shoulder_sweep, merge=merge_shoulder_sweep, result_model=ShoulderSweepResult)

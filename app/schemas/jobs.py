@@ -1,4 +1,10 @@
-"""Background job resources (API.md: POST/GET/DELETE /api/v1/jobs)."""
+"""Background job resources (API.md: POST/GET/DELETE /api/v1/jobs).
+
+The typed models of the OpenAPI document (a union discriminated by ``kind``, each kind with its
+input and result model) are built from the job registry by ``app.jobs.registry.job_models`` on the
+bases defined here; ``JobCreate`` and ``JobOut`` (input and result as objects) stay for callers
+that handle any kind generically.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +15,10 @@ from pydantic import Field, field_validator
 from app.schemas.common import Out, Strict
 
 JobStatus = Literal["queued", "running", "succeeded", "failed", "cancelled"]
+
+
+class JobCreateBase(Strict):
+    """Base of the per-kind submission bodies ``<Kind>JobCreate`` (fields kind and input)."""
 
 
 class JobCreate(Strict):
@@ -32,14 +42,16 @@ class JobLinks(Out):
     page: str
 
 
-class JobOut(Out):
+class JobOutBase(Out):
+    """The fields of every job (the per-kind models add kind, input and result)."""
+
     id: str = Field(description="random UUID4")
-    kind: str
     status: JobStatus
     progress: float = Field(ge=0, le=1)
     created_at: str = Field(description="UTC, ISO 8601")
     started_at: str | None = Field(None, description="dispatch of the current attempt, UTC")
     finished_at: str | None = None
+    expires_at: str | None = Field(None, description="when a finished job is removed (FMAX_JOB_RETENTION_DAYS), UTC")
     queue_wait_s: float | None = Field(None, description="started_at - created_at [s]")
     run_time_s: float | None = Field(None, description="finished_at (or now) - started_at [s]")
     attempt: int = Field(description="number of dispatches (> 1 after a restart or a worker crash)")
@@ -47,9 +59,13 @@ class JobOut(Out):
     owner: str
     note: str | None = Field(None, description="why the job was re-queued, if it was")
     links: JobLinks
+    error: str | None = Field(None, description="when failed")
+
+
+class JobOut(JobOutBase):
+    kind: str
     input: dict[str, Any] | None = Field(None, description="the canonical input (GET of one job)")
     result: dict[str, Any] | None = Field(None, description="when succeeded")
-    error: str | None = Field(None, description="when failed")
 
 
 class JobList(Out):

@@ -67,3 +67,18 @@ class NumericalResult(Out):
     time_history: NumericalHistoryOut
     warnings: list[str]
     provenance: Provenance
+
+
+class NumericalSweepResult(Out):
+    """Result of a job of kind ``numerical_sweep``."""
+
+    parameter: str
+    values: list[float]
+    crushing: str
+    fmax_normal_mn: list[float]
+    time_of_max_s: list[float]
+    contact_duration_s: list[float]
+    n_contacts: list[int]
+    analytical_fmax_normal_mn: list[float]
+    eq70_fmax_normal_mn: list[float]
+    provenance: Provenance

@@ -112,3 +112,94 @@ class ShoulderEstimateResult(Out):
     penetration_m: float
     contact_area_m2: float
     provenance: Provenance
+
+
+# --------------------------------------------------------------------- results of the shoulder job kinds
+
+class ShoulderEstimateOut(Out):
+    """The 1D energy (Popov) estimate beside a 3D run."""
+
+    fmax_mn: float
+    time_of_max_s: float | None
+    effective_mass_t: float
+    ship_effective_mass_t: float
+    ice_effective_mass_t: float
+    normal_speed_m_s: float
+    energy_kj: float
+    penetration_m: float
+    contact_area_m2: float
+
+
+class ShoulderForceHistoryOut(Out):
+    time_s: list[float]
+    force_mn: list[float]
+
+
+class ShoulderShipMotionOut(Out):
+    surge_m: list[float]
+    sway_m: list[float]
+    heave_m: list[float]
+    roll_deg: list[float]
+    pitch_deg: list[float]
+    yaw_deg: list[float]
+
+
+class ShoulderFloeMotionOut(Out):
+    u_m: list[float]
+    w_m: list[float]
+    pitch_deg: list[float]
+
+
+class ContactTrackOut(Out):
+    """Contact point in the hull frame [m]; null while there is no contact."""
+
+    x: list[float | None]
+    y: list[float | None]
+    z: list[float | None]
+
+
+class ShoulderRunResult(Out):
+    """Result of a job of kind ``shoulder`` (and each case of a ``shoulder_batch``)."""
+
+    fmax_mn: float = Field(description="peak normal contact force of the 3D run")
+    time_of_max_s: float
+    n_contact_peaks: int
+    max_penetration_m: float
+    first_peak_mn: float | None
+    first_peak_time_s: float | None
+    max_roll_deg: float
+    energy_residual: float
+    solver: str
+    dt_s: float | None
+    n_steps: int
+    warnings: list[str]
+    time_history: ShoulderForceHistoryOut | None = Field(None, description="absent in a batch without include_histories")
+    ship_motion: ShoulderShipMotionOut | None = None
+    floe_motion: ShoulderFloeMotionOut | None = None
+    contact_track_hull_m: ContactTrackOut | None = None
+    estimate: ShoulderEstimateOut
+    provenance: Provenance | None = Field(None, description="absent on the cases of a batch (the batch has one)")
+
+
+class ShoulderBatchResult(Out):
+    """Result of a job of kind ``shoulder_batch``."""
+
+    n_cases: int
+    fmax_mn: list[float]
+    time_of_max_s: list[float]
+    estimate_fmax_mn: list[float]
+    cases: list[ShoulderRunResult]
+    provenance: Provenance
+
+
+class ShoulderSweepResult(Out):
+    """Result of a job of kind ``shoulder_sweep``."""
+
+    parameter: str
+    values: list[float]
+    fmax_mn: list[float]
+    time_of_max_s: list[float]
+    n_contact_peaks: list[int]
+    max_roll_deg: list[float]
+    estimate_fmax_mn: list[float]
+    provenance: Provenance
