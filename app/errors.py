@@ -44,7 +44,8 @@ def physical_error_detail(field: str, message: str, kind: str = "physical") -> l
 async def physical_input_handler(request: Request, exc: Exception) -> JSONResponse:
     field = getattr(exc, "field", "body")
     message = getattr(exc, "reason", None) or str(exc).removeprefix(f"{field}: ")
-    return JSONResponse(status_code=422, content={"detail": physical_error_detail(field, message)})
+    kind = getattr(exc, "error_type", "physical")
+    return JSONResponse(status_code=422, content={"detail": physical_error_detail(field, message, kind)})
 
 
 async def arithmetic_handler(request: Request, exc: Exception) -> JSONResponse:

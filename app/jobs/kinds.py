@@ -138,7 +138,7 @@ def run_headon_job(req: HeadOnRequest, progress, should_cancel) -> dict:
     from app.services.headon import headon
 
     progress(0.0)
-    return headon(req)
+    return headon(req, sync=False)
 
 
 register_kind("shoulder", ShoulderRequest, run_shoulder, check_shoulder, "3D shoulder impact (and the 1D estimate)",

@@ -37,7 +37,7 @@ def run_headon_sweep(req: HeadOnSweepRequest, progress, should_cancel) -> dict:
     from app.services.headon import sweep
 
     progress(0.0)
-    return HeadOnSweepResult.model_validate(sweep(req, _settings().max_sweep_points)).model_dump(mode="json")
+    return HeadOnSweepResult.model_validate(sweep(req, _settings().max_sweep_points, sync=False)).model_dump(mode="json")
 
 
 # --- numerical ---------------------------------------------------------------------------------

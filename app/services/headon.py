@@ -8,6 +8,7 @@ import numpy as np
 from app.convert import ensure_finite, headon_inputs, headon_result, provenance, speed_m_s
 from app.schemas.headon import C2CorrectionRequest, HeadOnRequest, HeadOnResult
 from app.schemas.sweep import HeadOnSweepRequest
+from app.services import budget
 from app.sweep import sweep_inputs
 from core.constants import MN, TONNE
 from core.contact import crushing_coefficient
@@ -22,8 +23,11 @@ def run_headon(req: HeadOnRequest) -> HeadOnSolution:
     return solve_headon(inp.params, crushing=inp.crushing, mass_distribution=inp.mass_distribution, table=inp.table)
 
 
-def headon(req: HeadOnRequest) -> dict:
-    """The result dict of ``POST /api/v1/headon`` (before its response model)."""
+def headon(req: HeadOnRequest, sync: bool = True) -> dict:
+    """The result dict of ``POST /api/v1/headon`` (before its response model). ``sync``: a request
+    answered while the caller waits, held to the work budget (a job of kind headon is not)."""
+    if sync:
+        budget.check_headon(req)
     return headon_result(req, run_headon(req))
 
 
@@ -50,13 +54,16 @@ def c2_correction(req: C2CorrectionRequest) -> dict:
     })
 
 
-def sweep(req: HeadOnSweepRequest, max_points: int | None = None) -> dict:
-    """The result dict of ``POST /api/v1/headon/sweep``; ``max_points`` defaults to FMAX_MAX_SWEEP_POINTS."""
+def sweep(req: HeadOnSweepRequest, max_points: int | None = None, sync: bool = True) -> dict:
+    """The result dict of ``POST /api/v1/headon/sweep``; ``max_points`` defaults to FMAX_MAX_SWEEP_POINTS.
+    ``sync``: held to the work budget (a job of kind headon_sweep is not)."""
     if max_points is None:
         from app.settings import get_settings
 
         max_points = get_settings().max_sweep_points
     paths, axes, inp = sweep_inputs(req, max_points)
+    if sync:
+        budget.check_sweep(req, int(np.prod([a.size for a in axes])))
     r = headon_sweep(inp.params, crushing=inp.crushing, mass_distribution=inp.mass_distribution, table=inp.table)
     out = {
         "parameter": paths[0], "values": axes[0].tolist(),

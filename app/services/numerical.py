@@ -11,7 +11,7 @@ from app.schemas.numerical import NumericalRequest
 from core.constants import MN
 from core.headon.analytical import with_mode_mass_shape
 from core.headon.modal import solve_modal
-from core.headon.numerical import PressureLaw, simulate_ram
+from core.headon.numerical import NumericalRamError, PressureLaw, simulate_ram
 from core.headon.system import PhysicalInputError, build_system
 
 
@@ -36,9 +36,18 @@ def run_numerical(req: NumericalRequest):
     inp = headon_inputs(req)
     params = with_mode_mass_shape(inp.params, inp.mass_distribution, inp.table)
     law = pressure_law(req, params)
-    res = simulate_ram(params, law, crushing=req.crushing, method=req.method, dt_s=req.dt_s,
-                       max_time_s=req.max_time_s, n_history=req.output.history_points, bow_dof=req.bow_dof,
-                       max_steps=MAX_SYNC_STEPS)
+    try:
+        res = simulate_ram(params, law, crushing=req.crushing, method=req.method, dt_s=req.dt_s,
+                           max_time_s=req.max_time_s, n_history=req.output.history_points, bow_dof=req.bow_dof,
+                           max_steps=MAX_SYNC_STEPS)
+    except NumericalRamError as e:  # the step budget stopped the computation (not only the wait)
+        if e.field == "body" and "steps" in str(e):
+            from app.services.budget import WorkBudgetError
+
+            raise WorkBudgetError("dt_s", (
+                f"{e.reason if hasattr(e, 'reason') else e}; the synchronous work budget is {MAX_SYNC_STEPS:,} time "
+                "steps: submit it as a background job of kind 'numerical_sweep' (one value) or raise dt_s")) from None
+        raise
     return params, law, res
 
 

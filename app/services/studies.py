@@ -18,7 +18,10 @@ def distribution(spec) -> FloeSizeDistribution:
 
 
 def floe_size(req: FloeSizeRequest) -> dict:
-    """The result dict of ``POST /api/v1/headon/floe-size``."""
+    """The result dict of ``POST /api/v1/headon/floe-size`` (held to the synchronous work budget)."""
+    from app.services.budget import check_floe_size
+
+    check_floe_size(req)
     inp = headon_inputs(req.case)
     r = floe_size_design_force(inp.params, distribution(req.distribution), impacts=req.impacts,
                                exceedance_probability=req.exceedance_probability, n_grid=req.grid_points,
