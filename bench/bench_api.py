@@ -34,7 +34,11 @@ from load_test import free_port, parse_hey  # noqa: E402
 
 
 def single_p50_ms(port: int, method: str, path: str, body: bytes | None, n: int) -> float:
+    import socket
+
     conn = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+    conn.connect()
+    conn.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)  # no 40 ms delayed-ACK stalls
     times = []
     headers = {"Content-Type": "application/json"} if body else {}
     for _ in range(n):
@@ -95,6 +99,12 @@ def main() -> int:
                 runs[name].append(parse_hey(out))
         p50 = {"GET /healthz": single_p50_ms(port, "GET", "/healthz", None, args.single),
                "POST /api/v1/headon": single_p50_ms(port, "POST", "/api/v1/headon", body, args.single)}
+        # a cache miss every time: a distinct case per request (speed_kn varies)
+        miss = []
+        for i in range(args.single // 4):
+            b = json.dumps({**ARCTIC_EXAMPLE, "speed_kn": 2.0 + i * 1e-3}).encode()
+            miss.append(single_p50_ms(port, "POST", "/api/v1/headon", b, 1))
+        p50_miss = statistics.median(miss)
         print(f"{args.clients} clients, {args.rounds} interleaved rounds x {args.seconds} s per target, "
               f"2 uvicorn workers on 127.0.0.1 (load average {os.getloadavg()[0]:.1f} at the end)")
         rps = {}
@@ -104,6 +114,7 @@ def main() -> int:
             print(f"{name:22s} {rps[name]:8.1f} req/s (median of {[round(r['requests_per_s'], 1) for r in rs]})  "
                   f"p50 under load {statistics.median(r['p50_ms'] for r in rs):7.1f} ms  single-request p50 "
                   f"{p50[name]:6.2f} ms  errors {errors}")
+        print(f"POST /api/v1/headon, a new case every request (no cache hit): single-request p50 {p50_miss:6.2f} ms")
         ratio = rps["POST /api/v1/headon"] / rps["GET /healthz"]
         print(f"headon / healthz throughput ratio: {ratio:.3f} (target >= 0.5)")
         return 0 if all(r["errors"] == 0 for rs in runs.values() for r in rs) else 1

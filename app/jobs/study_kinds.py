@@ -128,6 +128,7 @@ SHOULDER_SWEEPABLE = {
     "ship.length_m": ("ship", "length_m"), "ship.waterline_angle_deg": ("ship", "waterline_angle_deg"),
     "ship.normal_frame_angle_deg": ("ship", "normal_frame_angle_deg"), "ice.thickness_m": ("ice", "thickness_m"),
     "ice.floe_radius_m": ("ice", "floe_radius_m"), "ice.crushing_pressure_kpa": ("ice", "crushing_pressure_kpa"),
+    "ice.floe_diameter_m": ("ice", "floe_diameter_m"), "ice.crushing_pressure_mpa": ("ice", "crushing_pressure_mpa"),
     "speed_m_s": (None, "speed_m_s"),
 }
 
@@ -147,6 +148,10 @@ class ShoulderSweepRequest(Strict):
         return self
 
 
+_ALIAS_OF = {"floe_radius_m": "floe_diameter_m", "floe_diameter_m": "floe_radius_m",
+             "crushing_pressure_kpa": "crushing_pressure_mpa", "crushing_pressure_mpa": "crushing_pressure_kpa"}
+
+
 def shoulder_sweep_requests(req: ShoulderSweepRequest) -> list[ShoulderRequest]:
     group, key = SHOULDER_SWEEPABLE[req.parameter]
     base = req.case.model_dump()
@@ -158,6 +163,8 @@ def shoulder_sweep_requests(req: ShoulderSweepRequest) -> list[ShoulderRequest]:
             d["speed_kn"] = None
         else:
             d[group][key] = v
+            if key in _ALIAS_OF:  # the swept name wins over its other spelling (deprecated alias or new name)
+                d[group][_ALIAS_OF[key]] = None
         if req.parameter == "ship.length_m" and req.scale_hull_with_length:
             s = v / base["ship"]["length_m"]
             d["ship"]["beam_m"] = base["ship"]["beam_m"] * s

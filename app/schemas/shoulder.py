@@ -30,11 +30,22 @@ class ShoulderShip(Strict):
         return self
 
 
+DEPRECATED = {"deprecated": True}
+
+
 class ShoulderIce(Strict):
-    floe_radius_m: float = Field(gt=0.5, le=10000, description="floe radius R [m]")
+    """Floe and ice. Names consistent with the head-on API: ``floe_diameter_m`` (as ``floe.diameter_m``)
+    and ``crushing_pressure_mpa`` (MPa, as ``pressure_c1_mpa``); ``floe_radius_m`` and
+    ``crushing_pressure_kpa`` are deprecated aliases that keep working."""
+
+    floe_diameter_m: float | None = Field(None, gt=1.0, le=20000, description="floe diameter 2R [m] (or the deprecated floe_radius_m)")
+    floe_radius_m: float | None = Field(None, gt=0.5, le=10000, description="deprecated: floe radius R [m]; use floe_diameter_m",
+                                        json_schema_extra=DEPRECATED)
     thickness_m: float = Field(gt=0.05, le=30, description="floe thickness h [m]")
     density_kg_m3: float = Field(900.0, ge=700, lt=1025, description="ice density [kg/m3]")
-    crushing_pressure_kpa: float | None = Field(None, ge=1.0, le=1e5, description="constant crushing pressure p_cr [kPa]")
+    crushing_pressure_mpa: float | None = Field(None, ge=1e-3, le=100, description="constant crushing pressure p_cr [MPa]")
+    crushing_pressure_kpa: float | None = Field(None, ge=1.0, le=1e5, description="deprecated: p_cr [kPa]; use crushing_pressure_mpa",
+                                                json_schema_extra=DEPRECATED)
     pressure_c1_mpa: float | None = Field(None, ge=1e-3, le=100, description="C1 of p = C1 A^-C2 [MPa] (instead of p_cr)")
     pressure_exponent_c2: float = Field(0.0, ge=0, lt=1, description="C2 of p = C1 A^-C2 [-]")
     edge: Literal["circular", "angular"] = Field("circular", description="floe edge shape (eq 91 or eqs 92-93)")
@@ -44,8 +55,18 @@ class ShoulderIce(Strict):
 
     @model_validator(mode="after")
     def _one(self):
+        if self.floe_diameter_m is not None:
+            if self.floe_radius_m is not None and abs(self.floe_radius_m - self.floe_diameter_m / 2) > 1e-9 * self.floe_diameter_m:
+                raise ValueError("give one of floe_diameter_m, floe_radius_m (deprecated), or both consistent")
+            self.floe_radius_m = self.floe_diameter_m / 2.0
+        elif self.floe_radius_m is None:
+            raise ValueError("give floe_diameter_m (or the deprecated floe_radius_m)")
+        if self.crushing_pressure_mpa is not None:
+            if self.crushing_pressure_kpa is not None and abs(self.crushing_pressure_kpa - 1e3 * self.crushing_pressure_mpa) > 1e-9 * self.crushing_pressure_kpa:
+                raise ValueError("give one of crushing_pressure_mpa, crushing_pressure_kpa (deprecated), or both consistent")
+            self.crushing_pressure_kpa = 1e3 * self.crushing_pressure_mpa
         if self.crushing_pressure_kpa is not None and self.pressure_c1_mpa is not None:
-            raise ValueError("give one of crushing_pressure_kpa, pressure_c1_mpa")
+            raise ValueError("give one of crushing_pressure_mpa (or crushing_pressure_kpa), pressure_c1_mpa")
         return self
 
 
@@ -102,13 +123,15 @@ SHOULDER_EXAMPLE = {
 
 
 class ShoulderEstimateResult(Out):
-    fmax_mn: float = Field(description="1D energy (Popov) estimate of the normal force")
+    fmax_normal_mn: float = Field(description="1D energy (Popov) estimate of the normal force")
+    fmax_mn: float = Field(description="deprecated: the same as fmax_normal_mn", json_schema_extra=DEPRECATED)
     time_of_max_s: float | None
     effective_mass_t: float
     ship_effective_mass_t: float
     ice_effective_mass_t: float
     normal_speed_m_s: float
-    energy_kj: float
+    energy_mj: float = Field(description="normal kinetic energy absorbed [MJ]")
+    energy_kj: float = Field(description="deprecated: energy_mj in kJ", json_schema_extra=DEPRECATED)
     penetration_m: float
     contact_area_m2: float
     provenance: Provenance
@@ -119,13 +142,15 @@ class ShoulderEstimateResult(Out):
 class ShoulderEstimateOut(Out):
     """The 1D energy (Popov) estimate beside a 3D run."""
 
-    fmax_mn: float
+    fmax_normal_mn: float | None = Field(None, description="absent in results computed before this name existed")
+    fmax_mn: float = Field(description="deprecated: the same as fmax_normal_mn", json_schema_extra=DEPRECATED)
     time_of_max_s: float | None
     effective_mass_t: float
     ship_effective_mass_t: float
     ice_effective_mass_t: float
     normal_speed_m_s: float
-    energy_kj: float
+    energy_mj: float | None = Field(None, description="normal kinetic energy absorbed [MJ]")
+    energy_kj: float = Field(description="deprecated: energy_mj in kJ", json_schema_extra=DEPRECATED)
     penetration_m: float
     contact_area_m2: float
 

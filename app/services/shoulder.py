@@ -13,10 +13,10 @@ def estimate_dict(case) -> dict:
 
     r = popov_estimate(case)
     return {
-        "fmax_mn": r.fmax_n / MN, "time_of_max_s": r.time_of_max_s,
+        "fmax_normal_mn": r.fmax_n / MN, "fmax_mn": r.fmax_n / MN, "time_of_max_s": r.time_of_max_s,
         "effective_mass_t": r.effective_mass_kg / TONNE, "ship_effective_mass_t": r.ship_effective_mass_kg / TONNE,
         "ice_effective_mass_t": r.ice_effective_mass_kg / TONNE, "normal_speed_m_s": r.normal_speed_m_s,
-        "energy_kj": r.energy_j / 1e3, "penetration_m": r.penetration_m, "contact_area_m2": r.area_m2,
+        "energy_mj": r.energy_j / 1e6, "energy_kj": r.energy_j / 1e3, "penetration_m": r.penetration_m, "contact_area_m2": r.area_m2,
     }
 
 
