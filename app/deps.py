@@ -43,15 +43,29 @@ def key_owner(settings: Settings, key: str | None) -> str | None:
     return None
 
 
-def session_owner(request: Request, settings: Settings) -> str | None:
-    """The owner of a valid session cookie of the HTML pages (None without one)."""
-    raw = request.cookies.get(SESSION_COOKIE)
-    if not raw:
-        return None
-    from app.session import read_session
+SAFE_METHODS = ("GET", "HEAD", "OPTIONS")
 
-    data = read_session(settings, raw)
-    return data.get("owner") if data else None
+
+def session_owner(request: Request, settings: Settings) -> str | None:
+    """The owner of a valid session cookie of the HTML pages (None without one).
+
+    CSRF: a request that changes something (POST, DELETE) on the strength of the cookie must carry
+    the session's token, in the ``X-CSRF-Token`` header (the pages' scripts) or, for an HTML form,
+    in its ``csrf_token`` field (checked by the page's handler, told by ``request.state.csrf_token``)."""
+    from app.session import CSRF_HEADER, csrf_ok, read_session
+
+    raw = request.cookies.get(SESSION_COOKIE)
+    data = read_session(settings, raw) if raw else None
+    if not data:
+        return None
+    if request.method not in SAFE_METHODS:
+        media = (request.headers.get("content-type") or "").split(";", 1)[0].strip().lower()
+        if media in ("application/x-www-form-urlencoded", "multipart/form-data"):
+            request.state.csrf_token = data.get("csrf")  # the form handler compares its field
+        elif not csrf_ok(data, request.headers.get(CSRF_HEADER)):
+            raise HTTPException(403, "the X-CSRF-Token header does not match the session")
+    request.state.session = data
+    return data["owner"]
 
 
 def job_owner(request: Request, settings: SettingsDep,
@@ -65,6 +79,16 @@ def job_owner(request: Request, settings: SettingsDep,
     if owner is not None:
         return owner
     raise HTTPException(401, "a valid X-API-Key header is required", headers={"WWW-Authenticate": "X-API-Key"})
+
+
+def page_owner(request: Request, settings: SettingsDep) -> str | None:
+    """The owner of an HTML page request (key header, or session cookie), None when a key is needed."""
+    try:
+        return job_owner(request, settings, request.headers.get("x-api-key"))
+    except HTTPException as e:
+        if e.status_code == 401:
+            return None
+        raise
 
 
 def quota_key(request: Request, owner: Annotated[str, Depends(job_owner)]) -> str:
@@ -83,5 +107,6 @@ def job_service(request: Request) -> JobService:
 
 
 Owner = Annotated[str, Depends(job_owner)]
+PageOwner = Annotated[str | None, Depends(page_owner)]
 QuotaKey = Annotated[str, Depends(quota_key)]
 Jobs = Annotated[JobService, Depends(job_service)]

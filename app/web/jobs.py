@@ -16,7 +16,8 @@ from markupsafe import Markup
 from pydantic import BaseModel
 
 from app.convert import shoulder_case
-from app.deps import Jobs, Owner
+from app.deps import Jobs, PageOwner, SettingsDep, configured_keys, key_owner
+from app.session import CSRF_FIELD, SESSION_COOKIE, csrf_ok, make_session
 from app.jobs.store import QueueFull
 from app.schemas.shoulder import SHOULDER_EXAMPLE, ShoulderRequest
 from app.services.jobs import JobInputError, JobNotFound, job_json, read_job, submit_job, validate_job_input
@@ -145,13 +146,59 @@ def _validate(data: dict, errors: dict[str, str]):
         return None
 
 
+def _csrf(request: Request) -> str:
+    session = getattr(request.state, "session", None)
+    return (session or {}).get("csrf", "")
+
+
 def _form(request: Request, values: dict[str, str], errors: dict[str, str], estimate=None, status_code=200):
     values = {**values, "polar_class": values.get("polar_class") or "none"}
-    return render("jobs/form.html", status_code, groups=PAGE_GROUPS, values=values, errors=errors, estimate=estimate)
+    return render("jobs/form.html", status_code, groups=PAGE_GROUPS, values=values, errors=errors, estimate=estimate,
+                  csrf=_csrf(request))
+
+
+# ------------------------------------------------------------------ the session (API keys on)
+
+def _local(path: str | None) -> str:
+    """Only a path of this service is a redirect target (no open redirect)."""
+    p = (path or "").strip()
+    return p if p.startswith("/") and not p.startswith("//") and "\\" not in p else "/shoulder"
+
+
+def _login(next_path: str, error: str | None = None, status_code: int = 401) -> HTMLResponse:
+    return render("jobs/login.html", status_code, next=_local(next_path), error=error)
+
+
+@router.get("/session", response_class=HTMLResponse)
+def session_form(next: str = "/shoulder") -> HTMLResponse:
+    """The API-key form of the HTML pages (shown instead of a page that needs a key)."""
+    return _login(next, status_code=200)
+
+
+@router.post("/session")
+async def session_create(request: Request, settings: SettingsDep):
+    """A valid API key, entered once -> a signed session cookie (HttpOnly, SameSite=Strict, expiring)."""
+    raw = await request.form()
+    nxt = _local(str(raw.get("next", "")))
+    owner = key_owner(settings, str(raw.get("api_key", "")).strip()) if configured_keys(settings) else None
+    if owner is None:
+        return _login(nxt, "this API key is not valid" if configured_keys(settings) else "the service has no API keys")
+    value, _csrf_token = make_session(settings, owner)
+    resp = RedirectResponse(nxt, status_code=303)
+    resp.set_cookie(SESSION_COOKIE, value, max_age=settings.session_max_age_s, httponly=True, samesite="strict",
+                    secure=request.url.scheme == "https", path="/")
+    return resp
+
+
+@router.post("/session/end")
+async def session_end(request: Request):
+    resp = RedirectResponse("/session", status_code=303)
+    resp.delete_cookie(SESSION_COOKIE, path="/")
+    return resp
 
 
 @router.get("/shoulder", response_class=HTMLResponse)
-def shoulder_form(request: Request) -> HTMLResponse:
+def shoulder_form(request: Request, owner: PageOwner) -> HTMLResponse:  # owner: reads the session (CSRF token)
     """The 3D shoulder form; with query values it also shows the instant 1D estimate."""
     q = request.query_params
     pc, pc_error = _polar_class(q.get("polar_class"))
@@ -171,8 +218,13 @@ def shoulder_form(request: Request) -> HTMLResponse:
 
 
 @router.post("/shoulder/jobs", response_class=HTMLResponse)
-async def shoulder_submit(request: Request, owner: Owner, jobs: Jobs):
+async def shoulder_submit(request: Request, owner: PageOwner, jobs: Jobs):
+    if owner is None:
+        return _login("/shoulder")
     raw = await request.form()
+    expected = getattr(request.state, "csrf_token", None)
+    if expected is not None and not csrf_ok({"csrf": expected}, str(raw.get(CSRF_FIELD, ""))):
+        return HTMLResponse("the form's CSRF token does not match your session; reload the form", status_code=403)
     values = {k: str(raw.get(k, "")) for k in FIELDS}
     pc, pc_error = _polar_class(str(raw.get("polar_class", "")))
     values["polar_class"] = pc or "none"
@@ -216,7 +268,9 @@ def _report(job: dict, polar_class: str | None = None) -> dict:
 
 
 @router.get("/jobs/{job_id}", response_class=HTMLResponse)
-def job_page(job_id: str, owner: Owner, jobs: Jobs, polar_class: str | None = None) -> HTMLResponse:
+def job_page(request: Request, job_id: str, owner: PageOwner, jobs: Jobs, polar_class: str | None = None) -> HTMLResponse:
+    if owner is None:
+        return _login(f"/jobs/{job_id}")
     try:
         job = read_job(jobs, job_id, owner)
     except JobNotFound:
@@ -226,4 +280,4 @@ def job_page(job_id: str, owner: Owner, jobs: Jobs, polar_class: str | None = No
         j.setdefault(optional, None)
     pc, pc_error = _polar_class(polar_class)
     return render("jobs/job.html", job=j, active=j["status"] in ("queued", "running"), polar_error=pc_error,
-                  **_report(j, pc))
+                  csrf=_csrf(request), **_report(j, pc))

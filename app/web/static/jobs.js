@@ -5,8 +5,11 @@
   var el = document.getElementById("job");
   if (!el || el.dataset.active !== "true") { return; }
   var url = "/api/v1/jobs/" + encodeURIComponent(el.dataset.id);
+  // With API keys on, the page's session cookie (HttpOnly, SameSite=Strict) authenticates these
+  // same-origin calls; a DELETE also carries the session's CSRF token (data-csrf) as X-CSRF-Token.
+  var csrf = el.dataset.csrf || "";
   function tick() {
-    fetch(url, {headers: {"Accept": "application/json"}}).then(function (r) { return r.json(); }).then(function (j) {
+    fetch(url, {headers: {"Accept": "application/json"}, credentials: "same-origin"}).then(function (r) { return r.json(); }).then(function (j) {
       var p = j.progress || 0;
       document.getElementById("job-progress").value = p;
       document.getElementById("job-percent").textContent = (100 * p).toFixed(1) + " %";
@@ -19,7 +22,7 @@
     cancel.hidden = false;
     cancel.addEventListener("click", function () {
       cancel.disabled = true;
-      fetch(url, {method: "DELETE"}).then(function () { window.location.reload(); });
+      fetch(url, {method: "DELETE", credentials: "same-origin", headers: csrf ? {"X-CSRF-Token": csrf} : {}}).then(function () { window.location.reload(); });
     });
   }
   setTimeout(tick, 500);
