@@ -79,18 +79,19 @@ def build_openapi(app: FastAPI) -> dict:
         for method, op in item.items():
             if not isinstance(op, dict) or "responses" not in op:
                 continue
+            if "requestBody" not in op:
+                op["responses"].pop("413", None)  # no body, nothing too large
             if path in ("/healthz", "/metrics"):
                 op["responses"].pop("422", None)
                 op["security"] = []
-                continue
-            for code in _errors_for(path, method, op):
+            for code in ([] if path in ("/healthz", "/metrics") else _errors_for(path, method, op)):
                 r = op["responses"].setdefault(str(code), {})
                 r["description"] = r.get("description") or ERROR_DESCRIPTIONS[code]
                 if r["description"] in ("Validation Error", "Successful Response"):
                     r["description"] = ERROR_DESCRIPTIONS[code]
                 r["content"] = {"application/json": {"schema": {"$ref": "#/components/schemas/ErrorResponse"}}}
             for code, r in op["responses"].items():
-                if code.startswith(("4", "5")) and "content" not in r:
+                if code.startswith(("4", "5")):  # errors are JSON, also on the HTML and text operations
                     r["content"] = {"application/json": {"schema": {"$ref": "#/components/schemas/ErrorResponse"}}}
     app.openapi_schema = doc
     return doc

@@ -65,12 +65,23 @@ def configure_logging(level: str = "INFO") -> None:
 
 
 def allowed_methods(request: Request) -> str:
-    """Every method that some route serves on this path (Starlette lists only the first route's)."""
+    """Every method that some route serves on this path (Starlette lists only the first route's).
+    Asks each route whether it fully matches the path with each method (also routes of included
+    routers, which FastAPI resolves lazily)."""
+    from starlette.routing import Match
+
     methods = set()
-    for route in request.app.routes:
-        regex = getattr(route, "path_regex", None)
-        if regex is not None and regex.match(request.url.path):
-            methods |= set(getattr(route, "methods", None) or ())
+    scope = {k: v for k, v in request.scope.items() if k not in ("route", "endpoint", "path_params")}
+    for method in ("GET", "HEAD", "POST", "PUT", "PATCH", "DELETE"):
+        probe = {**scope, "method": method}
+        for route in request.app.router.routes:
+            try:
+                match, _ = route.matches(probe)
+            except Exception:  # noqa: BLE001  (a route that cannot judge this scope does not serve it)
+                continue
+            if match == Match.FULL:
+                methods.add(method)
+                break
     return ", ".join(sorted(methods))
 
 

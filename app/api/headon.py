@@ -2,10 +2,6 @@
 
 from __future__ import annotations
 
-import hashlib
-import threading
-from collections import OrderedDict
-
 from fastapi import APIRouter, Body
 from fastapi.responses import Response
 
@@ -26,51 +22,12 @@ router = APIRouter(prefix="/api/v1", tags=["head-on"])
 SWEEP_MAX_BODY_BYTES = 8 * 1024 * 1024
 
 
-class ResultCache:
-    """The JSON answers of the last ``size`` distinct head-on cases (per worker process), keyed by the
-    SHA-256 of the canonical input. The analytical solution is deterministic, so a design loop that
-    asks again for a case it asked before gets the same bytes without the solve and the envelope
-    (about 90 % of the request's work); the provenance says when it was computed."""
-
-    def __init__(self, size: int = 256):
-        self.size = size
-        self._d: OrderedDict[str, bytes] = OrderedDict()
-        self._lock = threading.Lock()
-
-    def get(self, key: str) -> bytes | None:
-        with self._lock:
-            v = self._d.get(key)
-            if v is not None:
-                self._d.move_to_end(key)
-            return v
-
-    def put(self, key: str, value: bytes) -> None:
-        with self._lock:
-            self._d[key] = value
-            self._d.move_to_end(key)
-            while len(self._d) > self.size:
-                self._d.popitem(last=False)
-
-    def clear(self) -> None:
-        with self._lock:
-            self._d.clear()
-
-
-HEADON_CACHE = ResultCache()
-
-
 @router.post("/headon", operation_id="headon_analytical", response_model=HeadOnResult,
              summary="Analytical head-on ram: Fmax, histories, hull girder envelopes",
              responses={200: {"headers": {"X-Cache": {"description": "hit: the answer of an identical earlier request",
                                                       "schema": {"type": "string", "enum": ["hit", "miss"]}}}}})
 def headon(req: HeadOnRequest = Body(openapi_examples=HEADON_EXAMPLES)):
-    key = hashlib.sha256(req.model_dump_json().encode()).hexdigest()
-    body = HEADON_CACHE.get(key)
-    state = "hit"
-    if body is None:
-        state = "miss"
-        body = HeadOnResult.model_validate(service.headon(req)).model_dump_json().encode()
-        HEADON_CACHE.put(key, body)
+    body, state = service.headon_json_bytes(req)
     return Response(body, media_type="application/json", headers={"X-Cache": state})
 
 

@@ -3,6 +3,10 @@ correction and the vectorised sweep."""
 
 from __future__ import annotations
 
+import hashlib
+import threading
+from collections import OrderedDict
+
 import numpy as np
 
 from app.convert import ensure_finite, headon_inputs, headon_result, provenance, speed_m_s
@@ -34,6 +38,51 @@ def headon(req: HeadOnRequest, sync: bool = True) -> dict:
 def headon_json(req: HeadOnRequest) -> dict:
     """Exactly the JSON that ``POST /api/v1/headon`` answers: the result through ``HeadOnResult``."""
     return HeadOnResult.model_validate(headon(req)).model_dump(mode="json")
+
+
+class ResultCache:
+    """The JSON answers of the last ``size`` distinct head-on cases (per worker process), keyed by the
+    SHA-256 of the canonical input. The analytical solution is deterministic, so a design loop that
+    asks again for a case it asked before gets the same bytes without the solve and the envelope
+    (about 90 % of the request's work); the provenance says when it was computed."""
+
+    def __init__(self, size: int = 256):
+        self.size = size
+        self._d: OrderedDict[str, bytes] = OrderedDict()
+        self._lock = threading.Lock()
+
+    def get(self, key: str) -> bytes | None:
+        with self._lock:
+            v = self._d.get(key)
+            if v is not None:
+                self._d.move_to_end(key)
+            return v
+
+    def put(self, key: str, value: bytes) -> None:
+        with self._lock:
+            self._d[key] = value
+            self._d.move_to_end(key)
+            while len(self._d) > self.size:
+                self._d.popitem(last=False)
+
+    def clear(self) -> None:
+        with self._lock:
+            self._d.clear()
+
+
+HEADON_CACHE = ResultCache()
+
+
+def headon_json_bytes(req: HeadOnRequest) -> tuple[bytes, str]:
+    """(the JSON bytes of ``POST /api/v1/headon``, "hit" | "miss"): budget first, then the cache."""
+    budget.check_headon(req)
+    key = hashlib.sha256(req.model_dump_json().encode()).hexdigest()
+    body = HEADON_CACHE.get(key)
+    if body is not None:
+        return body, "hit"
+    body = HeadOnResult.model_validate(headon(req, sync=False)).model_dump_json().encode()
+    HEADON_CACHE.put(key, body)
+    return body, "miss"
 
 
 def c2_correction(req: C2CorrectionRequest) -> dict:

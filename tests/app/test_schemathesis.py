@@ -58,3 +58,63 @@ def job_service_running(tmp_path_factory, request):
 def test_every_operation_holds_its_contract(case):
     COUNTS[case.operation.label] += 1
     case.call_and_validate(excluded_checks=[positive_data_acceptance])
+
+
+# ------------------------------------------------------------------ non-finite numbers (issue 13)
+# JSON has no NaN or Infinity, but Python's parser accepts the literals NaN, Infinity, -Infinity and
+# turns an overflowing literal (1e309) into inf. The schemathesis generator never emits them, so each
+# generated valid body gets one numeric leaf replaced by such a literal: every POST must answer 422
+# with that leaf's path in ``loc`` (never a 500, never a 200).
+
+NON_FINITE = ("NaN", "Infinity", "-Infinity", "1e309", "-1e309")
+NON_FINITE_CASES = int(os.environ.get("FMAX_FUZZ_NONFINITE_CASES", "25"))
+SENTINEL = 8.123456789e-300  # a float that no generated body contains
+
+
+def _numeric_leaves(value, path=()):
+    if isinstance(value, bool):
+        return
+    if isinstance(value, (int, float)):
+        yield path
+    elif isinstance(value, dict):
+        for k, v in value.items():
+            yield from _numeric_leaves(v, (*path, k))
+    elif isinstance(value, list):
+        for i, v in enumerate(value):
+            yield from _numeric_leaves(v, (*path, i))
+
+
+def _set(value, path, new):
+    if not path:
+        return new
+    out = dict(value) if isinstance(value, dict) else list(value)
+    out[path[0]] = _set(value[path[0]], path[1:], new)
+    return out
+
+
+@schema.include(method="POST").parametrize()
+@settings(max_examples=NON_FINITE_CASES, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
+def test_non_finite_numbers_in_any_body_are_422_naming_the_field(case):
+    import json
+
+    from hypothesis import assume
+    from hypothesis import strategies as st
+    from hypothesis.control import current_build_context
+
+    leaves = list(_numeric_leaves(case.body)) if isinstance(case.body, (dict, list)) else []
+    assume(leaves)
+    data = current_build_context().data
+    path = data.draw(st.sampled_from(leaves))
+    literal = data.draw(st.sampled_from(NON_FINITE))
+    text = json.dumps(_set(case.body, path, SENTINEL)).replace(repr(SENTINEL), literal)
+    assert literal in text
+    from fastapi.testclient import TestClient
+
+    client = TestClient(APP, raise_server_exceptions=False)
+    r = client.post(case.formatted_path, content=text, headers={"content-type": "application/json"})
+    COUNTS[f"non-finite {case.operation.label}"] += 1
+    assert r.status_code == 422, (case.formatted_path, path, literal, r.status_code, r.text[:300])
+    locs = [e["loc"] for e in r.json()["detail"]]
+    want = ["body", *[str(p) if isinstance(p, str) else p for p in path]]
+    # the error names the leaf (or, for a union member, the field that holds it)
+    assert any(loc[: len(want)] == want or want[: len(loc)] == loc and len(loc) > 1 for loc in locs), (want, locs)
