@@ -18,6 +18,7 @@ import schemathesis
 from hypothesis import HealthCheck, settings
 from schemathesis.checks import positive_data_acceptance
 
+from app.jobs.registry import kind_names
 from app.settings import get_settings
 
 CASES_PER_OPERATION = int(os.environ.get("FMAX_FUZZ_CASES", "200"))
@@ -27,6 +28,7 @@ COUNTS: collections.Counter = collections.Counter()
 from app.main import create_app  # noqa: E402
 
 APP = create_app()
+APP.openapi()  # built once here: the loader's first request must not wait for it (10 s loader timeout)
 schema = schemathesis.openapi.from_asgi("/openapi.json", APP)
 
 
@@ -95,17 +97,18 @@ def _set(value, path, new):
 @schema.include(method="POST").parametrize()
 @settings(max_examples=NON_FINITE_CASES, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
 def test_non_finite_numbers_in_any_body_are_422_naming_the_field(case):
+    import hashlib
     import json
 
-    from hypothesis import assume
-    from hypothesis import strategies as st
-    from hypothesis.control import current_build_context
-
     leaves = list(_numeric_leaves(case.body)) if isinstance(case.body, (dict, list)) else []
-    assume(leaves)
-    data = current_build_context().data
-    path = data.draw(st.sampled_from(leaves))
-    literal = data.draw(st.sampled_from(NON_FINITE))
+    if not leaves:
+        return  # a body without numbers (counted below only when one is replaced)
+    if case.formatted_path == "/api/v1/jobs" and case.body.get("kind") not in kind_names():
+        return  # the generator sometimes leaves out the discriminator: that body is refused at body.kind anyway
+    # which leaf and which literal: spread over the generated bodies, reproducibly (derandomized run)
+    h = int(hashlib.sha256(json.dumps(case.body, sort_keys=True).encode()).hexdigest(), 16)
+    path = leaves[h % len(leaves)]
+    literal = NON_FINITE[(h // len(leaves)) % len(NON_FINITE)]
     text = json.dumps(_set(case.body, path, SENTINEL)).replace(repr(SENTINEL), literal)
     assert literal in text
     from fastapi.testclient import TestClient
