@@ -84,6 +84,7 @@ def build_openapi(app: FastAPI) -> dict:
             if path in ("/healthz", "/metrics"):
                 op["responses"].pop("422", None)
                 op["security"] = []
+            op.setdefault("security", [])  # stated for every operation: open unless it names the ApiKey scheme
             for code in ([] if path in ("/healthz", "/metrics") else _errors_for(path, method, op)):
                 r = op["responses"].setdefault(str(code), {})
                 r["description"] = r.get("description") or ERROR_DESCRIPTIONS[code]
