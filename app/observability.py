@@ -65,13 +65,41 @@ def configure_logging(level: str = "INFO") -> None:
 
 
 def allowed_methods(request: Request) -> str:
-    """Every method that some route serves on this path (Starlette lists only the first route's)."""
+    """Every method that some route serves on this path (Starlette lists only the first route's).
+    Asks each route whether it fully matches the path with each method (also routes of included
+    routers, which FastAPI resolves lazily)."""
+    from starlette.routing import Match
+
     methods = set()
-    for route in request.app.routes:
-        regex = getattr(route, "path_regex", None)
-        if regex is not None and regex.match(request.url.path):
-            methods |= set(getattr(route, "methods", None) or ())
+    scope = {k: v for k, v in request.scope.items() if k not in ("route", "endpoint", "path_params")}
+    for method in ("GET", "HEAD", "POST", "PUT", "PATCH", "DELETE"):
+        probe = {**scope, "method": method}
+        for route in request.app.router.routes:
+            try:
+                match, _ = route.matches(probe)
+            except Exception:  # noqa: BLE001  (a route that cannot judge this scope does not serve it)
+                continue
+            if match == Match.FULL:
+                methods.add(method)
+                break
     return ", ".join(sorted(methods))
+
+
+def json_content_type(value: str) -> bool:
+    """application/json, application/<x>+json (charset and other parameters allowed)."""
+    media = value.split(";", 1)[0].strip().lower()
+    return media == "application/json" or (media.startswith("application/") and media.endswith("+json"))
+
+
+def unsupported_media(request: Request) -> Response | None:
+    """415 for a body of the JSON API (``/api/``) sent with a Content-Type that is not JSON."""
+    if request.method not in ("POST", "PUT", "PATCH") or not request.url.path.startswith("/api/"):
+        return None
+    ct = request.headers.get("content-type")
+    if ct is None or json_content_type(ct):
+        return None
+    return JSONResponse(status_code=415, headers={"Accept-Post": "application/json"}, content={
+        "detail": f"unsupported Content-Type {ct.split(';', 1)[0].strip()!r}: the API takes application/json bodies"})
 
 
 def _route(request: Request) -> str:
@@ -94,7 +122,7 @@ class ObservabilityMiddleware(BaseHTTPMiddleware):
         request.state.request_id = rid
         t0 = time.perf_counter()
         try:
-            response = await asyncio.wait_for(call_next(request), timeout=self.timeout_s)
+            response = unsupported_media(request) or await asyncio.wait_for(call_next(request), timeout=self.timeout_s)
         except asyncio.TimeoutError:
             response = JSONResponse(status_code=503, headers={"Retry-After": "5"}, content={"detail": (
                 f"the request did not finish within {self.timeout_s:g} s; submit long computations as jobs")})

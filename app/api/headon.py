@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from fastapi import APIRouter, Body
+from fastapi.responses import Response
 
 from app.api.deps import SettingsDep
 from app.schemas.headon import (
@@ -22,9 +23,12 @@ SWEEP_MAX_BODY_BYTES = 8 * 1024 * 1024
 
 
 @router.post("/headon", operation_id="headon_analytical", response_model=HeadOnResult,
-             summary="Analytical head-on ram: Fmax, histories, hull girder envelopes")
-def headon(req: HeadOnRequest = Body(openapi_examples=HEADON_EXAMPLES)) -> dict:
-    return service.headon(req)
+             summary="Analytical head-on ram: Fmax, histories, hull girder envelopes",
+             responses={200: {"headers": {"X-Cache": {"description": "hit: the answer of an identical earlier request",
+                                                      "schema": {"type": "string", "enum": ["hit", "miss"]}}}}})
+def headon(req: HeadOnRequest = Body(openapi_examples=HEADON_EXAMPLES)):
+    body, state = service.headon_json_bytes(req)
+    return Response(body, media_type="application/json", headers={"X-Cache": state})
 
 
 @router.post("/c2-correction", operation_id="c2_correction", response_model=C2CorrectionResult,

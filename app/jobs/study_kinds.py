@@ -12,8 +12,8 @@ from pydantic import Field, ValidationError, model_validator
 from app.convert import ensure_finite, provenance, shoulder_case
 from app.jobs.registry import register_kind
 from app.schemas.common import Strict
-from app.schemas.numerical import NumericalRequest
-from app.schemas.shoulder import ShoulderRequest
+from app.schemas.numerical import NumericalRequest, NumericalSweepResult
+from app.schemas.shoulder import ShoulderRequest, ShoulderSweepResult
 from app.schemas.sweep import HeadOnSweepRequest, HeadOnSweepResult
 from app.sweep import SweepError, sweep_inputs
 from core.constants import MN
@@ -37,7 +37,7 @@ def run_headon_sweep(req: HeadOnSweepRequest, progress, should_cancel) -> dict:
     from app.services.headon import sweep
 
     progress(0.0)
-    return HeadOnSweepResult.model_validate(sweep(req, _settings().max_sweep_points)).model_dump(mode="json")
+    return HeadOnSweepResult.model_validate(sweep(req, _settings().max_sweep_points, sync=False)).model_dump(mode="json")
 
 
 # --- numerical ---------------------------------------------------------------------------------
@@ -128,6 +128,7 @@ SHOULDER_SWEEPABLE = {
     "ship.length_m": ("ship", "length_m"), "ship.waterline_angle_deg": ("ship", "waterline_angle_deg"),
     "ship.normal_frame_angle_deg": ("ship", "normal_frame_angle_deg"), "ice.thickness_m": ("ice", "thickness_m"),
     "ice.floe_radius_m": ("ice", "floe_radius_m"), "ice.crushing_pressure_kpa": ("ice", "crushing_pressure_kpa"),
+    "ice.floe_diameter_m": ("ice", "floe_diameter_m"), "ice.crushing_pressure_mpa": ("ice", "crushing_pressure_mpa"),
     "speed_m_s": (None, "speed_m_s"),
 }
 
@@ -147,6 +148,10 @@ class ShoulderSweepRequest(Strict):
         return self
 
 
+_ALIAS_OF = {"floe_radius_m": "floe_diameter_m", "floe_diameter_m": "floe_radius_m",
+             "crushing_pressure_kpa": "crushing_pressure_mpa", "crushing_pressure_mpa": "crushing_pressure_kpa"}
+
+
 def shoulder_sweep_requests(req: ShoulderSweepRequest) -> list[ShoulderRequest]:
     group, key = SHOULDER_SWEEPABLE[req.parameter]
     base = req.case.model_dump()
@@ -158,6 +163,8 @@ def shoulder_sweep_requests(req: ShoulderSweepRequest) -> list[ShoulderRequest]:
             d["speed_kn"] = None
         else:
             d[group][key] = v
+            if key in _ALIAS_OF:  # the swept name wins over its other spelling (deprecated alias or new name)
+                d[group][_ALIAS_OF[key]] = None
         if req.parameter == "ship.length_m" and req.scale_hull_with_length:
             s = v / base["ship"]["length_m"]
             d["ship"]["beam_m"] = base["ship"]["beam_m"] * s
@@ -217,9 +224,9 @@ def merge_shoulder_sweep(req: ShoulderSweepRequest, results: list[dict]) -> dict
 
 
 register_kind("headon_sweep", HeadOnSweepRequest, run_headon_sweep, check_headon_sweep,
-              "analytical head-on sweep (as POST /api/v1/headon/sweep)")
+              "analytical head-on sweep (as POST /api/v1/headon/sweep)", result_model=HeadOnSweepResult)
 register_kind("numerical_sweep", NumericalSweepRequest, run_numerical_sweep, check_numerical_sweep,
-              "numerical 2D rams swept over one input (batched RK4)")
+              "numerical 2D rams swept over one input (batched RK4)", result_model=NumericalSweepResult)
 register_kind("shoulder_sweep", ShoulderSweepRequest, run_shoulder_sweep, check_shoulder_sweep,
               "3D shoulder impacts swept over one input (RK4 batches, chunked over the workers)",
-              split=split_shoulder_sweep, merge=merge_shoulder_sweep)
+              split=split_shoulder_sweep, merge=merge_shoulder_sweep, result_model=ShoulderSweepResult)
