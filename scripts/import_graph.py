@@ -25,7 +25,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("core foundation", ("core.__init__", "core.constants", "core.errors", "core.data")),
     ("core physics", ("core.contact", "core.headon", "core.shoulder", "core.rules")),
     ("core studies", ("core.studies",)),
-    ("app foundation", ("app.settings", "app.schemas", "app.__init__", "app.db", "app.jobs.registry")),
+    ("app foundation", ("app.settings", "app.schemas", "app.__init__", "app.db", "app.session")),
     ("app edge conversion", ("app.convert", "app.errors", "app.observability", "app.sweep")),
     ("app services", ("app.services", "app.jobs")),
     ("app request dependencies", ("app.deps",)),

@@ -30,4 +30,5 @@ def run_rule_synthesis(req: RuleSynthesisRequest, progress, should_cancel) -> di
 
 
 register_kind("rule_synthesis", RuleSynthesisRequest, run_rule_synthesis, check_rule_synthesis,
-              "design-rule synthesis over up to 10^7 samples (as POST /api/v1/rules/synthesis)")
+              "design-rule synthesis over up to 10^7 samples (as POST /api/v1/rules/synthesis)",
+              result_model=RuleSynthesisResult)

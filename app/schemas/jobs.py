@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Any, Literal
 
-from pydantic import Field, field_validator
+from pydantic import Field
 
 from app.schemas.common import Out, Strict
 
@@ -24,17 +24,8 @@ class JobCreateBase(Strict):
 class JobCreate(Strict):
     kind: str = Field(description="job kind: shoulder, shoulder_batch, headon (more may be registered)",
                       examples=["shoulder"])
-    input: dict[str, Any] = Field(description="the kind's request body (shoulder: as /api/v1/shoulder/estimate)")
-
-    @field_validator("kind")
-    @classmethod
-    def _known(cls, v: str) -> str:
-        from app.jobs.registry import kind_names
-
-        names = kind_names()
-        if v not in names:
-            raise ValueError(f"unknown job kind {v!r}; one of {', '.join(names)}")
-        return v
+    input: dict[str, Any] = Field(description="the kind's request body (shoulder: as /api/v1/shoulder/estimate); "
+                                   "the kind is checked against the registry by the job service")
 
 
 class JobLinks(Out):

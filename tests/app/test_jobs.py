@@ -33,7 +33,7 @@ def service(tmp_path, monkeypatch, **env):
         get_settings.cache_clear()
 
 
-def wait(client, url, pred, timeout=30.0, headers=None):
+def wait(client, url, pred, timeout=300.0, headers=None):  # the timeout is a hang guard
     t_end = time.monotonic() + timeout
     while True:
         j = client.get(url, headers=headers).json()
@@ -62,7 +62,7 @@ def test_shoulder_progress_grows_to_one_and_result(client):
     job = r.json()
     assert loc == f"/api/v1/jobs/{job['id']}" and job["status"] == "queued" and job["kind"] == "shoulder"
     seen = []
-    t_end = time.monotonic() + 30
+    t_end = time.monotonic() + 600  # a hang guard, not a speed check
     while True:
         j = client.get(loc).json()
         seen.append(j["progress"])

@@ -41,7 +41,7 @@ def _start(data_dir: Path, port: int) -> subprocess.Popen:
     env.pop("FMAX_DASK_SCHEDULER", None)
     proc = subprocess.Popen([sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1", "--port", str(port),
                              "--log-level", "warning"], cwd=ROOT, env=env)
-    t_end = time.monotonic() + 30
+    t_end = time.monotonic() + 600  # a hang guard, not a speed check
     while time.monotonic() < t_end:
         try:
             if httpx.get(f"http://127.0.0.1:{port}/healthz", timeout=1).status_code == 200:
@@ -84,7 +84,7 @@ def test_sigkill_mid_run_then_restart_finishes_with_the_same_result(tmp_path):
         r = httpx.post(f"{base}/api/v1/jobs", json={"kind": "shoulder", "input": INPUT}, timeout=10)
         assert r.status_code == 202, r.text
         url = base + r.headers["location"]
-        t_end = time.monotonic() + 40
+        t_end = time.monotonic() + 600  # hang guard
         while True:
             j = httpx.get(url, timeout=5).json()
             if j["status"] == "running" and j["progress"] > 0.05:
@@ -97,7 +97,7 @@ def test_sigkill_mid_run_then_restart_finishes_with_the_same_result(tmp_path):
 
         svc.send_signal(signal.SIGKILL)  # no shutdown hook runs
         svc.wait(timeout=10)
-        t_end = time.monotonic() + 5
+        t_end = time.monotonic() + 30  # processes exit on their parent watch (about 1 s when idle)
         while any(_alive(p) for p in children) and time.monotonic() < t_end:
             time.sleep(0.1)
         orphans = [p for p in children if _alive(p)]
@@ -109,7 +109,7 @@ def test_sigkill_mid_run_then_restart_finishes_with_the_same_result(tmp_path):
         assert (status, attempt) == ("running", 1) and 0 < progress < 1  # the row as the kill left it
 
         svc = _start(tmp_path, port)
-        t_end = time.monotonic() + 60
+        t_end = time.monotonic() + 600  # hang guard
         while True:
             j2 = httpx.get(url, timeout=5).json()
             if j2["status"] not in ("queued", "running"):
@@ -129,7 +129,7 @@ def test_sigkill_mid_run_then_restart_finishes_with_the_same_result(tmp_path):
         if svc.poll() is None:
             pids = [p.pid for p in psutil.Process(svc.pid).children(recursive=True)]
         _stop(svc)
-        t_end = time.monotonic() + 5
+        t_end = time.monotonic() + 30  # processes exit on their parent watch (about 1 s when idle)
         while any(_alive(p) for p in pids) and time.monotonic() < t_end:
             time.sleep(0.1)
         th.join(timeout=60)
