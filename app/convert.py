@@ -282,4 +282,59 @@ def shoulder_result(res) -> dict:
         },
         "floe_motion": {"u_m": floe[:, 0].tolist(), "w_m": floe[:, 1].tolist(), "pitch_deg": np.degrees(floe[:, 2]).tolist()},
         "contact_track_hull_m": {"x": clean(track[:, 0]), "y": clean(track[:, 1]), "z": clean(track[:, 2])},
+        "peak_pose": shoulder_peak_pose(res),
+    }
+
+
+def _opt(v) -> float | None:
+    return float(v) if np.isfinite(v) else None
+
+
+def shoulder_peak_pose(res) -> dict | None:
+    """The poses at the step of Fmax (issue 16), in the units and names of the result's histories:
+    ``{"time_s", "force_mn", "ship_motion": {surge_m, ...}, "floe_motion": {u_m, w_m, pitch_deg},
+    "contact_hull_m": {x, y, z}}`` (None for a result that did not record them)."""
+    if getattr(res, "peak_ship_motion", None) is None:
+        return None
+    s, f, c = res.peak_ship_motion, res.peak_floe_motion, res.peak_contact_point_hull_m
+    return {
+        "time_s": res.time_of_max_s, "force_mn": res.fmax_n / MN,
+        "ship_motion": {"surge_m": float(s[0]), "sway_m": float(s[1]), "heave_m": float(s[2]),
+                        "roll_deg": float(np.degrees(s[3])), "pitch_deg": float(np.degrees(s[4])),
+                        "yaw_deg": float(np.degrees(s[5]))},
+        "floe_motion": {"u_m": float(f[0]), "w_m": float(f[1]), "pitch_deg": float(np.degrees(f[2]))},
+        "contact_hull_m": {"x": _opt(c[0]), "y": _opt(c[1]), "z": _opt(c[2])},
+    }
+
+
+def shoulder_motion_block(res, n_uniform: int = 60, n_contact: int = 60) -> dict:
+    """A compact ``motion`` block of one run of a batch or sweep (issue 16): the histories of
+    ``shoulder_result`` (time_history, ship_motion, floe_motion, contact_track_hull_m) at about
+    ``n_uniform`` evenly spaced stored samples over the run plus ``n_contact`` over the contact
+    window (first to last sample with force > 0), and ``peak_pose``."""
+    n = res.time_s.size
+
+    def spaced(a: int, b: int, k: int) -> np.ndarray:
+        return np.unique(np.linspace(a, b, num=min(k, b - a + 1)).round().astype(int))
+
+    idx = [spaced(0, n - 1, n_uniform)]
+    hit = np.nonzero(res.force_n > 0.0)[0]
+    if hit.size:
+        idx.append(spaced(int(hit[0]), int(hit[-1]), n_contact))
+    idx = np.unique(np.concatenate(idx))
+    ship, floe, track = res.ship_motion[idx], res.floe_motion[idx], res.contact_point_hull_m[idx]
+
+    def clean(a):
+        return [None if not np.isfinite(v) else float(v) for v in np.asarray(a, dtype=float)]
+
+    return {
+        "time_s": res.time_s[idx].tolist(), "force_mn": (res.force_n[idx] / MN).tolist(),
+        "ship_motion": {
+            "surge_m": ship[:, 0].tolist(), "sway_m": ship[:, 1].tolist(), "heave_m": ship[:, 2].tolist(),
+            "roll_deg": np.degrees(ship[:, 3]).tolist(), "pitch_deg": np.degrees(ship[:, 4]).tolist(),
+            "yaw_deg": np.degrees(ship[:, 5]).tolist(),
+        },
+        "floe_motion": {"u_m": floe[:, 0].tolist(), "w_m": floe[:, 1].tolist(), "pitch_deg": np.degrees(floe[:, 2]).tolist()},
+        "contact_track_hull_m": {"x": clean(track[:, 0]), "y": clean(track[:, 1]), "z": clean(track[:, 2])},
+        "peak_pose": shoulder_peak_pose(res),
     }

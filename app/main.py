@@ -13,6 +13,7 @@ from starlette.middleware.trustedhost import TrustedHostMiddleware
 from app import __version__
 from app.api import headon, numerical, rules, shoulder, studies
 from app.api import jobs as jobs_api
+from app.api import motion as motion_api
 from app.jobs.service import job_service_lifespan
 from app.docs import mount_docs
 from app.errors import COMMON_RESPONSES, HANDLED, arithmetic_handler, http_exception_handler, physical_input_handler
@@ -60,6 +61,7 @@ def create_app() -> FastAPI:
     app.include_router(web_studies.router)
     app.include_router(shoulder.router)
     app.include_router(jobs_api.router)
+    app.include_router(motion_api.router)  # GET /api/v1/jobs/{id}/motion (issue 16)
     app.include_router(web_jobs.router)
     app.include_router(rules.router)
     app.include_router(studies.router)

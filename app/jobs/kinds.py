@@ -6,7 +6,7 @@ import math
 
 from pydantic import Field, model_validator
 
-from app.convert import headon_inputs, provenance, shoulder_case, shoulder_result
+from app.convert import headon_inputs, provenance, shoulder_case, shoulder_motion_block, shoulder_result
 from app.jobs.registry import register_kind
 from app.schemas.common import Strict
 from app.schemas.headon import HeadOnRequest
@@ -103,6 +103,7 @@ def run_shoulder_batch(req: ShoulderBatchRequest, progress, should_cancel) -> di
         if not req.include_histories:
             for key in _HISTORY_KEYS:
                 d.pop(key, None)
+            d["motion"] = shoulder_motion_block(res)  # compact poses for GET /api/v1/jobs/{id}/motion?run=i
         d["estimate"] = estimate_dict(case)
         out_cases.append(d)
     return _batch_result(req, out_cases)

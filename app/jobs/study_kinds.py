@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from pydantic import Field, ValidationError, model_validator
 
-from app.convert import ensure_finite, provenance, shoulder_case
+from app.convert import ensure_finite, provenance, shoulder_case, shoulder_motion_block
 from app.jobs.registry import register_kind
 from app.schemas.common import Strict
 from app.schemas.numerical import NumericalRequest
@@ -186,23 +186,29 @@ def run_shoulder_sweep(req: ShoulderSweepRequest, progress, should_cancel) -> di
     cases = [shoulder_case(r) for r in shoulder_sweep_requests(req)]
     sim = req.case.simulation
     res = simulate_batch(cases, dt_s=sim.dt_s, duration_s=sim.duration_s, progress=progress,
-                         should_cancel=should_cancel, max_points=10)
+                         should_cancel=should_cancel, max_points=400)  # recording only: no number changes
     est = [estimate_dict(c) for c in cases]
     return _shoulder_sweep_result(req, {
+        "motion": [shoulder_motion_block(r) for r in res],  # compact poses for GET /api/v1/jobs/{id}/motion?run=i
         "fmax_mn": [r.fmax_n / MN for r in res], "time_of_max_s": [r.time_of_max_s for r in res],
         "n_contact_peaks": [r.n_contact_peaks for r in res], "max_roll_deg": [float(np.degrees(r.max_roll_rad)) for r in res],
         "estimate_fmax_mn": [e["fmax_mn"] for e in est],
     })
 
 
-_SWEEP_LISTS = ("fmax_mn", "time_of_max_s", "n_contact_peaks", "max_roll_deg", "estimate_fmax_mn")
+_SWEEP_LISTS = ("fmax_mn", "time_of_max_s", "n_contact_peaks", "max_roll_deg", "estimate_fmax_mn", "motion")
 
 
 def _shoulder_sweep_result(req: ShoulderSweepRequest, lists: dict) -> dict:
-    return ensure_finite({
+    lists = dict(lists)
+    motion = lists.pop("motion", None)  # holds None (no contact) in the contact track: not checked
+    out = ensure_finite({
         "parameter": req.parameter, "values": list(req.values), **lists,
         "provenance": provenance(req, "3D shoulder impacts swept, vectorised fixed-step RK4").model_dump(mode="json"),
     })
+    if motion is not None:
+        out["motion"] = motion
+    return out
 
 
 def split_shoulder_sweep(req: ShoulderSweepRequest, n: int) -> list[tuple[ShoulderSweepRequest, float]]:
@@ -213,7 +219,8 @@ def split_shoulder_sweep(req: ShoulderSweepRequest, n: int) -> list[tuple[Should
 
 
 def merge_shoulder_sweep(req: ShoulderSweepRequest, results: list[dict]) -> dict:
-    return _shoulder_sweep_result(req, {k: [v for r in results for v in r[k]] for k in _SWEEP_LISTS})
+    keys = [k for k in _SWEEP_LISTS if k != "motion" or all("motion" in r for r in results)]
+    return _shoulder_sweep_result(req, {k: [v for r in results for v in r[k]] for k in keys})
 
 
 register_kind("headon_sweep", HeadOnSweepRequest, run_headon_sweep, check_headon_sweep,

@@ -107,4 +107,7 @@ def simulate_adaptive(
         dt_s=sample_dt_s,
         n_steps=int(sol.t.size - 1),
         final_state=st,
+        peak_ship_motion=Yg[0:12:2, i_max].copy(),
+        peak_floe_motion=Yg[12:18:2, i_max].copy(),
+        peak_contact_point_hull_m=hull[i_max].copy(),
     )

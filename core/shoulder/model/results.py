@@ -18,6 +18,9 @@ class ShoulderResult:
     yaw psi [rad] (earth-fixed, from the initial CG). floe_motion: u [m], w [m], Phi [rad].
     contact_point_hull_m: contact point in ship body axes (origin at the CG, x fwd, y port,
     z up) [m], NaN while there is no contact force.
+
+    peak_*: the same quantities at the step of Fmax (``time_of_max_s``), recorded at full resolution
+    so that a decimated history can still show the pose at the peak (None when not recorded).
     """
 
     time_s: np.ndarray
@@ -46,6 +49,9 @@ class ShoulderResult:
     dt_s: float
     n_steps: int
     final_state: np.ndarray  # the 20 states of Table 5 at the end (y19 = velpen there)
+    peak_ship_motion: np.ndarray | None = None  # (6,) ship_motion at the step of Fmax
+    peak_floe_motion: np.ndarray | None = None  # (3,) floe_motion at the step of Fmax
+    peak_contact_point_hull_m: np.ndarray | None = None  # (3,) contact point at Fmax (NaN if Fmax = 0)
 
 
 

@@ -46,6 +46,9 @@ def rk4_batch(p: dict, n_steps: int, dt: float, max_points: int, progress, shoul
     first_i = np.full(N, -1, dtype=np.int64)
     roll_max = np.zeros(N)
     side_max = np.zeros(N)
+    pk_ship = np.zeros((N, 6))  # poses at the step of Fmax (full resolution, for the 3D view)
+    pk_floe = np.zeros((N, 3))
+    pk_hull = np.full((N, 3), np.nan)
     j = 0
     half = 0.5 * dt
     sixth = dt / 6.0
@@ -60,6 +63,11 @@ def rk4_batch(p: dict, n_steps: int, dt: float, max_points: int, progress, shoul
         better = F > fmax
         fmax = np.where(better, F, fmax)
         i_max = np.where(better, i, i_max)
+        if better.any():
+            b = better[:, None]
+            pk_ship = np.where(b, Y[0:12:2].T, pk_ship)
+            pk_floe = np.where(b, Y[12:18:2].T, pk_floe)
+            pk_hull = np.where(b, np.stack(a["hull"], axis=1), pk_hull)
         newfirst = (first_i < 0) & (F < f_prev) & (f_prev > 0.0)
         first_f = np.where(newfirst, f_prev, first_f)
         first_i = np.where(newfirst, i - 1, first_i)
@@ -124,6 +132,9 @@ def rk4_batch(p: dict, n_steps: int, dt: float, max_points: int, progress, shoul
                 dt_s=dt,
                 n_steps=n_steps,
                 final_state=st,
+                peak_ship_motion=pk_ship[r].copy(),
+                peak_floe_motion=pk_floe[r].copy(),
+                peak_contact_point_hull_m=pk_hull[r].copy(),
             )
         )
     return out
