@@ -261,3 +261,37 @@ def job_motion(jobs, job_id: str, owner: str, run: int | None = None, max_sample
     out = motion_of(r_in, r_res, hist, max_samples)
     out["job_id"], out["kind"], out["run"] = job.id, job.kind, run if run is not None else 0
     return out
+
+
+def result_motion(job_input: dict, result: dict, max_samples: int = MAX_SAMPLES) -> dict | None:
+    """The motion of a stored ``shoulder`` job result (None if it stored no histories)."""
+    hist = _histories(result)
+    return None if hist is None else motion_of(job_input, result, hist, max_samples)
+
+
+def peak_geometry(motion: dict, n_rim: int = 72) -> dict:
+    """Earth-frame outlines at the Fmax sample (or the last sample without contact), for the SVG plan
+    and profile: hull section rings [(n, 3)], the floe's top and bottom rims, the contact track,
+    the contact point and the unit plate normal there (the direction of the force on the floe)."""
+    i = motion["peak_index"] if motion["peak_index"] is not None else len(motion["time_s"]) - 1
+    s, fl, hull = motion["ship"], motion["floe"], motion["hull"]
+    Rs = _rot(*(np.radians([[s[k][i]] for k in ("roll_deg", "pitch_deg", "yaw_deg")])))[0]
+    r = np.array([s["x_m"][i], s["y_m"][i], s["z_m"][i]])
+    rings = []
+    for sec in hull["sections"]:
+        port = np.array(sec["points_m"], dtype=float)
+        stbd = port[::-1] * np.array([1.0, -1.0])
+        ring2 = np.vstack([port[1:], stbd[1:-1]])  # stern port, shoulder, stem, shoulder stbd, stern stbd
+        pts = np.column_stack([ring2, np.full(len(ring2), sec["z_m"])])
+        rings.append({"name": sec["name"], "points": (r + pts @ Rs.T)})
+    Rf = _rot(*(np.radians([[fl[k][i]] for k in ("roll_deg", "pitch_deg", "yaw_deg")])))[0]
+    cg = np.array([fl["x_m"][i], fl["y_m"][i], fl["z_m"][i]])
+    ang = np.linspace(0.0, 2 * math.pi, n_rim, endpoint=False)
+    R, h = motion["floe_radius_m"], motion["floe_thickness_m"]
+    rims = [cg + np.column_stack([R * np.cos(ang), R * np.sin(ang), np.full(n_rim, dz)]) @ Rf.T for dz in (0.5 * h, -0.5 * h)]
+    c = motion["contact"]
+    track = np.array([[np.nan if c[k][j] is None else c[k][j] for k in ("x_m", "y_m", "z_m")] for j in range(len(c["x_m"]))])
+    n_earth = Rs @ np.array(hull["plate_normal"])
+    return {"index": i, "time_s": motion["time_s"][i], "force_mn": c["force_mn"][i], "rings": rings, "floe_rims": rims,
+            "track": track, "contact": track[i] if track.size else np.full(3, np.nan), "normal": n_earth,
+            "water_z_m": motion["water_z_m"], "fmax_mn": motion["fmax_mn"]}

@@ -196,7 +196,7 @@ async def shoulder_submit(request: Request, owner: Owner, jobs: Jobs):
 def _report(job: dict, polar_class: str | None = None) -> dict:
     res, inp = job.get("result"), job["input"]
     ctx: dict[str, Any] = {"inputs": _flatten(inp), "polar_classes": POLAR_CLASSES, "polar_class": polar_class or "none",
-                           "rule": None, "force_svg": None}
+                           "rule": None, "force_svg": None, "motion_url": None, "motion_svg": None, "motion_warnings": []}
     if job["status"] != "succeeded" or job["kind"] != "shoulder" or not res:
         return ctx
     if polar_class:
@@ -213,7 +213,21 @@ def _report(job: dict, polar_class: str | None = None) -> dict:
         ratio=(res["fmax_mn"] / est["fmax_mn"]) if est.get("fmax_mn") else None,
         peaks=plots.local_peaks(res["time_history"]["time_s"], res["time_history"]["force_mn"], 0.05 * res["fmax_mn"]),
     )
+    ctx.update(_view3d(job))  # issue 16: the 3D view's data URL, its SVG fallback and warnings
     return ctx
+
+
+def _view3d(job: dict) -> dict:
+    from app.services.motion import peak_geometry, result_motion
+
+    try:
+        m = result_motion(job["input"], job["result"])
+    except (ValueError, ArithmeticError, KeyError):  # a stored result the view cannot read: no 3D section
+        return {}
+    if m is None:
+        return {}
+    return {"motion_url": f"/api/v1/jobs/{job['id']}/motion", "motion_warnings": m["warnings"],
+            "motion_svg": Markup(plots.motion_peak_svg(peak_geometry(m)))}
 
 
 @router.get("/jobs/{job_id}", response_class=HTMLResponse)

@@ -222,3 +222,57 @@ def bow_track_svg(result: dict, ship: dict) -> str:
         ax.set_ylabel("y to port [m]")
         ax.legend(loc="lower left", frameon=False)
         return _to_svg(fig, "plan view of the bow with the track of the contact point", "jfig")
+
+
+def motion_peak_svg(geom: dict) -> str:
+    """Plan and profile (earth axes) at the time of peak force: the hull the model used (keel,
+    waterline and deck outlines), the floe, the water line, the contact track and the force on the
+    floe as an arrow; the 3D view's fallback without WebGL or JavaScript, and its printed form.
+    ``geom`` is ``app.services.motion.peak_geometry``."""
+    import numpy as np
+    from scipy.spatial import ConvexHull
+
+    rings, rims, track, c = geom["rings"], geom["floe_rims"], geom["track"], geom["contact"]
+    allhull = np.vstack([rg["points"] for rg in rings])
+    floe = np.vstack(rims)
+    fmax = geom["fmax_mn"] or 0.0
+    f = geom["force_mn"] or 0.0
+    span = float(np.ptp(allhull[:, 0]))
+    arrow = 0.25 * span * (f / fmax if fmax > 0 else 0.0)
+    n = geom["normal"]
+    styles = {"keel": dict(color="0.45", linestyle="--", linewidth=0.9), "waterline": dict(color="#1f3f66", linewidth=1.4),
+              "deck": dict(color="0.2", linewidth=0.9)}
+    with _LOCK, matplotlib.rc_context(_JOB_RC):
+        fig = Figure(figsize=(7.0, 5.6), layout="constrained")
+        ax_p, ax_s = fig.subplots(2, 1, height_ratios=[1.5, 1.0])
+        for ax, (a, b), lab in ((ax_p, (0, 1), "y to port [m]"), (ax_s, (0, 2), "z up [m]")):
+            for pts, col in ((allhull, "#c9d3de"), (floe, "#eef4fa")):
+                hull2 = ConvexHull(pts[:, [a, b]])
+                v = pts[hull2.vertices][:, [a, b]]
+                ax.fill(v[:, 0], v[:, 1], color=col, zorder=1)
+            for rg in rings:
+                p = np.vstack([rg["points"], rg["points"][:1]])
+                ax.plot(p[:, a], p[:, b], zorder=2, label=f"hull {rg['name']}" if ax is ax_p else None, **styles[rg["name"]])
+            for k, rim in enumerate(rims):
+                p = np.vstack([rim, rim[:1]])
+                ax.plot(p[:, a], p[:, b], color="#5b8db8", linewidth=0.9 if k == 0 else 0.6,
+                        linestyle="-" if k == 0 else ":", zorder=2, label=("floe top rim" if k == 0 else "floe bottom rim") if ax is ax_p else None)
+            if ax is ax_s:
+                lo, hi = min(allhull[:, 0].min(), floe[:, 0].min()), max(allhull[:, 0].max(), floe[:, 0].max())
+                ax.plot([lo, hi], [geom["water_z_m"]] * 2, color="#3a7bd5", linewidth=0.8, label="water")
+            ok = np.isfinite(track[:, 0])
+            if ok.any():
+                ax.plot(track[ok, a], track[ok, b], color="#b22222", linewidth=1.0, zorder=3,
+                        label="contact track" if ax is ax_p else None)
+            if np.isfinite(c[0]):
+                ax.plot([c[a]], [c[b]], "o", color="#b22222", ms=5, zorder=4, label="contact at Fmax" if ax is ax_p else None)
+                if arrow > 0:
+                    ax.annotate("", xy=(c[a] + arrow * n[a], c[b] + arrow * n[b]), xytext=(c[a], c[b]), zorder=5,
+                                arrowprops=dict(arrowstyle="-|>", color="#d9822b", linewidth=1.6))
+            ax.set_aspect("equal", adjustable="datalim")
+            ax.set_ylabel(lab)
+        ax_p.set_title(f"plan at t = {geom['time_s']:.3f} s, F = {f:.3g} MN (arrow: force on the floe)", fontsize=9)
+        ax_s.set_title("profile (looking from port)", fontsize=9)
+        ax_s.set_xlabel("x forward of the initial CG [m]")
+        ax_p.legend(loc="upper left", frameon=False, fontsize=7, ncols=2)
+        return _to_svg(fig, "plan and profile at the time of peak force with the contact track", "jfig")
