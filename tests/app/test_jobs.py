@@ -245,7 +245,8 @@ def test_html_form_estimate_job_page_and_report(client):
         assert '<meta http-equiv="refresh"' in page.text and "/api/v1/jobs/" in page.text and "<progress" in page.text
     wait(client, f"/api/v1/jobs/{job_id}", done)
     rep = client.get(f"/jobs/{job_id}").text
-    assert rep.count("<svg") == 3 and 'id="fmax-3d"' in rep and 'id="fmax-1d"' in rep
+    # force, motions, bow track + the 3D view's plan and profile at the peak (issue 16)
+    assert rep.count("<svg") == 4 and 'id="fmax-3d"' in rep and 'id="fmax-1d"' in rep
     assert 'http-equiv="refresh"' not in rep and "input_sha256" in rep and "ship.length_m" in rep
     assert "<script" not in rep.split("</svg>")[-1]  # no polling once finished
     missing = client.get("/jobs/<script>alert(1)</script>")
