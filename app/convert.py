@@ -36,7 +36,7 @@ def provenance(model, method: str) -> Provenance:
 
 
 def ship_lambda(ship: ShipSpec):
-    """Hull stiffness lambda from whichever of lambda, EI, f1 the user gave (eq 29; THEORY section 9).
+    """Hull stiffness lambda from whichever of lambda, EI, f1 the user gave (eq 29; docs/theory.md §9).
 
     Works on a ShipSpec or on a namespace whose numeric leaves are numpy arrays (sweeps).
     """
@@ -51,7 +51,7 @@ def ship_lambda(ship: ShipSpec):
 
 
 def ship_n_modes(ship) -> int:
-    """Bending modes: as given, else 1 with a hull stiffness and 0 without (API.md)."""
+    """Bending modes: as given, else 1 with a hull stiffness and 0 without (docs/api.md)."""
     has = any(getattr(ship, n) is not None for n in ("hull_stiffness_lambda", "midship_inertia_m4", "first_bending_frequency_hz"))
     return ship.bending_modes if ship.bending_modes is not None else (1 if has else 0)
 

@@ -15,7 +15,7 @@ from app.schemas.headon import FloeSpec, HeadOnRequest, IceSpec, ShipSpec
 from core.errors import FmaxInputError
 from core.headon.system import PhysicalInputError
 
-#: alternatives that a swept field replaces (exactly-one-of groups of API.md)
+#: alternatives that a swept field replaces (exactly-one-of groups of docs/api.md)
 EXCLUSIVE = [
     ("ice.equivalent_stiffness_mn_m", "ice.kappa", "ice.pressure_c1_mpa"),
     ("speed_kn", "speed_m_s"),

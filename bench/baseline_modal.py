@@ -181,7 +181,7 @@ def find_peak(sol: ModalSolution, *, points_per_period: int = 12, candidates: in
 
     A grid of ``points_per_period`` per shortest period finds the first sign change of F_n and the
     largest grid maxima; the end is refined by safeguarded Newton and the ``candidates`` largest local
-    maxima by Newton (guards against the two near-equal humps of THEORY section 4). Cases are
+    maxima by Newton (guards against the two near-equal humps of docs/theory.md §4). Cases are
     chunked in order of the grid length they need, so short contacts do not pay for long ones.
     """
     n = sol.b_j.shape[0]

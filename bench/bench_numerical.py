@@ -1,4 +1,4 @@
-"""Benchmark of the numerical 2D head-on ram (core.headon.numerical, THEORY.md section 6).
+"""Benchmark of the numerical 2D head-on ram (core.headon.numerical, docs/theory.md §6).
 
     python bench/bench_numerical.py [--batch 1000] [--loop 10]
 

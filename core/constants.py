@@ -1,6 +1,6 @@
-"""Physical constants and unit factors (THEORY.md section 0). SI throughout.
+"""Physical constants and unit factors (docs/theory.md §0). SI throughout.
 
-Glossary of symbols used across ``core`` (THEORY.md names; units in brackets):
+Glossary of symbols used across ``core`` (docs/theory.md names; units in brackets):
 
 ==========  ====================================================================
 L           ship length between perpendiculars [m]

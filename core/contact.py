@@ -1,4 +1,4 @@
-"""Bow-ice contact of a wedge bow on a square ice edge (THEORY.md section 1; report eqs 5-13, 38, 52-53, 64-65).
+"""Bow-ice contact of a wedge bow on a square ice edge (docs/theory.md §1; report eqs 5-13, 38, 52-53, 64-65).
 
 All functions are pure and accept floats or numpy arrays (broadcasting). SI units: angles [rad],
 lengths [m], pressures [Pa], forces [N], stiffnesses [N/m].

@@ -33,11 +33,11 @@ class FmaxInputError(ValueError):
 
 
 class PhysicalInputError(FmaxInputError):
-    """A head-on case that the model cannot represent (THEORY sections 1-6)."""
+    """A head-on case that the model cannot represent (docs/theory.md §1-6)."""
 
 
 class ShoulderInputError(FmaxInputError):
-    """Invalid shoulder-impact input (THEORY section 7)."""
+    """Invalid shoulder-impact input (docs/theory.md §7)."""
 
 
 class RuleInputError(FmaxInputError):

@@ -66,7 +66,7 @@ def test_every_docs_citation_resolves_to_a_file_and_section():
 def test_nothing_cites_notes_outside_the_repository():
     """The code once cited THEORY.md and API.md, which are not in the repository."""
     outside = re.compile(r"\bTHEORY(?:-shoulder)?(?:\.md)?\b|\bAPI\.md\b|\bDESIGN\.md\b")
-    hits = [f"{p.relative_to(ROOT)}:{i}" for p in _citing_files()
+    hits = [f"{p.relative_to(ROOT)}:{i}" for p in _citing_files() if p != Path(__file__).resolve()
             for i, line in enumerate(p.read_text(encoding="utf-8", errors="replace").splitlines(), 1)
-            if outside.search(line) and "outside" not in line]
+            if outside.search(line)]
     assert hits == []

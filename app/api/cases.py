@@ -1,4 +1,4 @@
-"""Cases: thin router over ``app.services.cases`` (API.md "Cases")."""
+"""Cases: thin router over ``app.services.cases`` (docs/api.md "Cases")."""
 
 from __future__ import annotations
 

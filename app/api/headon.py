@@ -1,4 +1,4 @@
-"""Head-on ram endpoints (THEORY sections 2-5): parse -> ``app.services.headon`` -> respond."""
+"""Head-on ram endpoints (docs/theory.md §2-5): parse -> ``app.services.headon`` -> respond."""
 
 from __future__ import annotations
 

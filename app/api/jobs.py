@@ -1,4 +1,4 @@
-"""Background jobs: thin router over ``app.services.jobs`` (API.md; issue 6, typed in issue 13).
+"""Background jobs: thin router over ``app.services.jobs`` (docs/api.md; issue 6, typed in issue 13).
 
 The OpenAPI document types the jobs by kind, from the registry (``app.jobs.registry.job_models``):
 the submission body is a union discriminated by ``kind`` with each kind's input model, and a job

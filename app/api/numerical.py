@@ -1,4 +1,4 @@
-"""Numerical 2D time-domain ram endpoint (THEORY section 6): parse -> ``app.services.numerical`` -> respond."""
+"""Numerical 2D time-domain ram endpoint (docs/theory.md §6): parse -> ``app.services.numerical`` -> respond."""
 
 from __future__ import annotations
 

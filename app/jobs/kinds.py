@@ -46,11 +46,11 @@ def run_shoulder(req: ShoulderRequest, progress, should_cancel) -> dict:
     if sim.method == "adaptive":
         res = simulate_adaptive(case, duration_s=sim.duration_s, sample_dt_s=sim.dt_s, progress=progress,
                                 should_cancel=should_cancel, max_points=sim.max_points)
-        method = "3D shoulder impact, scipy solve_ivp DOP853 (THEORY section 7)"
+        method = "3D shoulder impact, scipy solve_ivp DOP853 (docs/theory.md §7)"
     else:
         res = simulate(case, dt_s=sim.dt_s, duration_s=sim.duration_s, progress=progress, should_cancel=should_cancel,
                        max_points=sim.max_points)
-        method = "3D shoulder impact, fixed-step RK4 (THEORY section 7)"
+        method = "3D shoulder impact, fixed-step RK4 (docs/theory.md §7)"
     out = shoulder_result(res)
     out["estimate"] = estimate_dict(case)
     out["provenance"] = provenance(req, method).model_dump(mode="json")

@@ -113,7 +113,7 @@ def run_numerical_sweep(req: NumericalSweepRequest, progress, should_cancel) -> 
         "contact_duration_s": out["contact_end_s"].tolist(), "n_contacts": n_contacts.tolist(),
         "analytical_fmax_normal_mn": (out["analytical_fmax_n"] / MN).tolist(),
         "eq70_fmax_normal_mn": (out["eq70_fmax_n"] / MN).tolist(),
-        "provenance": provenance(req, "numerical 2D rams, batched fixed-step RK4 (THEORY section 6)").model_dump(mode="json"),
+        "provenance": provenance(req, "numerical 2D rams, batched fixed-step RK4 (docs/theory.md §6)").model_dump(mode="json"),
     }) if np.all(np.isfinite(out["fmax_n"])) else _unfinished(paths, axes, out)
 
 

@@ -1,5 +1,5 @@
 """Job kind ``rule_synthesis`` (issue 15): the body of POST /api/v1/rules/synthesis, up to 10^7 samples,
-with progress after each block of samples and cooperative cancel before each (THEORY section 10).
+with progress after each block of samples and cooperative cancel before each (docs/theory.md §10).
 
 Registered on import by ``app.jobs.kinds``. The request is validated at submission (ranges, terms,
 target; a term that does not vary is refused there), so a bad body is a 422 naming ``input.<field>``.

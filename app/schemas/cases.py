@@ -1,4 +1,4 @@
-"""Case request and result models (API.md "Cases"): a named, revisioned head-on input with its options.
+"""Case request and result models (docs/api.md "Cases"): a named, revisioned head-on input with its options.
 
 ``CaseRequest`` is the body of ``POST``/``PUT /api/v1/cases`` and also the case file that the report
 offers for download (``<case-id>-r<n>-input.json``): uploading that file back recreates the case.
@@ -26,9 +26,9 @@ class CaseOptions(Strict):
     polar_class: Literal["none", "PC1", "PC2", "PC3", "PC4", "PC5", "PC6", "PC7"] = Field(
         "none", description="IACS UR I2 Polar Class of the rule comparison; none: no rule section")
     numerical: Literal["none", "irreversible", "two-way", "both"] = Field(
-        "none", description="numerical 2D ram beside the analytical solution (THEORY §6); the report runs both "
+        "none", description="numerical 2D ram beside the analytical solution (docs/theory.md §6); the report runs both "
                             "crushing modes whenever it runs one")
-    c2_study: bool = Field(False, description="Fmax against the pressure-area exponent C2 (THEORY §6, eq 70)")
+    c2_study: bool = Field(False, description="Fmax against the pressure-area exponent C2 (docs/theory.md §6, eq 70)")
 
 
 class CaseRequest(Strict):

@@ -1,4 +1,4 @@
-"""Head-on ram request and result models (API.md: ship, ice, scenario; THEORY.md sections 1-5).
+"""Head-on ram request and result models (docs/api.md: ship, ice, scenario; docs/theory.md §1-5).
 
 Engineers' units at this edge (t, kn, deg, MN, MPa); ``app.convert`` turns them into SI for ``core``.
 Defaults of the optional ship coefficients are the report's Table 2 values (M.V. ARCTIC).
@@ -38,7 +38,7 @@ class TabulatedDistribution(Strict):
 
 
 class ShipSpec(Strict):
-    """Ship particulars (report Tables 1-2; THEORY sections 1-3)."""
+    """Ship particulars (report Tables 1-2; docs/theory.md §1-3)."""
 
     length_m: float = Field(gt=5, le=500, description="length between perpendiculars L [m]")
     displacement_t: float = Field(gt=1, le=1e6, description="displacement M [t]")
@@ -109,7 +109,7 @@ class FloeSpec(Strict):
 
 
 class IceSpec(Strict):
-    """Ice: exactly one of equivalent_stiffness_mn_m, kappa, pressure_c1_mpa (THEORY section 1)."""
+    """Ice: exactly one of equivalent_stiffness_mn_m, kappa, pressure_c1_mpa (docs/theory.md §1)."""
 
     equivalent_stiffness_mn_m: float | None = Field(None, ge=1e-3, le=1e5, description="keq [MN/m]")
     kappa: float | None = Field(None, ge=1e-4, le=100, description="non-dimensional ice stiffness (eq 52) [-]")
@@ -255,7 +255,7 @@ class HeadOnResult(Out):
 
 
 class C2CorrectionRequest(Strict):
-    """Eq 70 factor for a ship, speed and pressure-area law (THEORY section 5)."""
+    """Eq 70 factor for a ship, speed and pressure-area law (docs/theory.md §5)."""
 
     ship: ShipSpec
     pressure_c1_mpa: float = Field(ge=1e-3, le=100)

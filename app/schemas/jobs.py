@@ -1,4 +1,4 @@
-"""Background job resources (API.md: POST/GET/DELETE /api/v1/jobs).
+"""Background job resources (docs/api.md: POST/GET/DELETE /api/v1/jobs).
 
 The typed models of the OpenAPI document (a union discriminated by ``kind``, each kind with its
 input and result model) are built from the job registry by ``app.jobs.registry.job_models`` on the

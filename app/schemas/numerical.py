@@ -1,4 +1,4 @@
-"""Numerical 2D ram request and result (API.md: POST /api/v1/headon/numerical; THEORY section 6)."""
+"""Numerical 2D ram request and result (docs/api.md: POST /api/v1/headon/numerical; docs/theory.md §6)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
-"""Shoulder (glancing) impact input and results (API.md; THEORY.md section 7, THEORY-shoulder.md).
+"""Shoulder (glancing) impact input and results (docs/api.md; docs/theory.md §7, docs/theory-shoulder.md).
 
-Every [choice] of THEORY section 7 is an option with the stated default.
+Every [choice] of docs/theory.md §7 is an option with the stated default.
 """
 
 from __future__ import annotations
@@ -72,7 +72,7 @@ class ShoulderIce(Strict):
 
 
 class ShoulderOptions(Strict):
-    """THEORY section 7 [choice] options; defaults as stated there."""
+    """docs/theory.md §7 [choice] options; defaults as stated there."""
 
     beta_convention: Literal["vertical", "horizontal"] = Field("vertical", description="beta_n measured from the vertical (Popov/IACS) or the horizontal")
     impact_point_fraction: float = Field(0.75, gt=0, le=1, description="impact point at this fraction of the half-beam from the stem")

@@ -1,4 +1,4 @@
-"""Analytical head-on sweep request and result (API.md: POST /api/v1/headon/sweep)."""
+"""Analytical head-on sweep request and result (docs/api.md: POST /api/v1/headon/sweep)."""
 
 from __future__ import annotations
 

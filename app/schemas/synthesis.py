@@ -1,4 +1,4 @@
-"""Design-rule synthesis (issue 15, docs/api.md "Design-rule synthesis", THEORY section 10)."""
+"""Design-rule synthesis (issue 15, docs/api.md "Design-rule synthesis", docs/theory.md §10)."""
 
 from __future__ import annotations
 
@@ -71,7 +71,7 @@ class FitOut(Out):
     samples: int = Field(description="samples requested")
     fitted: int = Field(description="samples the model accepted and the fit used")
     refused: int
-    refusals: dict[str, int] = Field(description="refused samples by reason (THEORY section 10)")
+    refusals: dict[str, int] = Field(description="refused samples by reason (docs/theory.md §10)")
     rank: int = Field(description="rank of [1, ln t]; below len(terms) + 1 the terms are collinear")
     error_percent: ErrorPercentOut
     error_percent_conservative: ErrorPercentOut = Field(description="the same with coefficient_conservative")

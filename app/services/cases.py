@@ -1,4 +1,4 @@
-"""Cases (API.md "Cases"): saved, revisioned head-on inputs with their options, owned by an API key.
+"""Cases (docs/api.md "Cases"): saved, revisioned head-on inputs with their options, owned by an API key.
 
 Stored in the service's SQLite database (the job store's file, ``Settings.job_db``) in two tables
 brought up by ``app.db.migrate``: ``cases`` (id, owner, created_at) and ``case_revisions`` (one

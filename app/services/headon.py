@@ -1,4 +1,4 @@
-"""Head-on ram (THEORY sections 2-5): solve, the result dict of ``POST /api/v1/headon``, the eq 70
+"""Head-on ram (docs/theory.md §2-5): solve, the result dict of ``POST /api/v1/headon``, the eq 70
 correction and the vectorised sweep."""
 
 from __future__ import annotations

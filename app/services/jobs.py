@@ -1,4 +1,4 @@
-"""Background jobs as a request sees them (API.md; issue 6): validate an input of a kind, submit,
+"""Background jobs as a request sees them (docs/api.md; issue 6): validate an input of a kind, submit,
 read, list, cancel, and the job's JSON. ``jobs`` is the running ``app.jobs.service.JobService``."""
 
 from __future__ import annotations
@@ -141,7 +141,7 @@ def list_jobs(jobs, owner: str, limit: int = 20, offset: int = 0, status: str | 
 
 
 def cancel_job(jobs, job_id: str, owner: str) -> Job:
-    """Cancel a job that has not finished, remove a finished one (API.md): the answer is the job as it
+    """Cancel a job that has not finished, remove a finished one (docs/api.md): the answer is the job as it
     was cancelled or removed (404 afterwards for a removed one); JobNotFound if not the owner's."""
     job = read_job(jobs, job_id, owner)
     if job.terminal:

@@ -1,4 +1,4 @@
-"""Numerical 2D time-domain ram (THEORY section 6; report section 3.7) for any pressure-area law."""
+"""Numerical 2D time-domain ram (docs/theory.md §6; report section 3.7) for any pressure-area law."""
 
 from __future__ import annotations
 
@@ -73,7 +73,7 @@ def numerical_result(req: NumericalRequest, params, law, res) -> dict:
             "analytical_normal_force_mn": (analytical / MN).tolist(),
         },
         "warnings": list(res.warnings),
-        "provenance": provenance(req, f"numerical 2D ram ({res.method}, {res.crushing} crushing), THEORY section 6"),
+        "provenance": provenance(req, f"numerical 2D ram ({res.method}, {res.crushing} crushing), docs/theory.md §6"),
     })
 
 

@@ -1,4 +1,4 @@
-"""Shoulder impact (THEORY section 7): the synchronous 1D energy (Popov) estimate."""
+"""Shoulder impact (docs/theory.md §7): the synchronous 1D energy (Popov) estimate."""
 
 from __future__ import annotations
 
@@ -27,4 +27,4 @@ def estimate(req: ShoulderRequest) -> dict:
     case = shoulder_case(req)
     validate_case(case)
     return ensure_finite({**estimate_dict(case),
-                          "provenance": provenance(req, "1D energy (Popov) estimate, THEORY section 7")})
+                          "provenance": provenance(req, "1D energy (Popov) estimate, docs/theory.md §7")})

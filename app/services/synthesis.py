@@ -1,5 +1,5 @@
 """Design-rule synthesis (issue 15): what ``POST /api/v1/rules/synthesis``, the ``rule_synthesis`` job
-kind, the ``/rules/synthesis`` page and ``fmax synthesize`` do (docs/api.md, THEORY section 10).
+kind, the ``/rules/synthesis`` page and ``fmax synthesize`` do (docs/api.md, docs/theory.md §10).
 
 The ranges arrive keyed by the sweep's dotted API paths in API units (deg, kn, t, MN/m); they are
 resolved as the sweep resolves its parameter (app.sweep.resolve), checked against the field's own
@@ -202,7 +202,7 @@ def result_dict(req: RuleSynthesisRequest, res: SynthesisResult) -> dict:
         "ranges": {k: v.model_dump() for k, v in req.ranges.items()}, "warnings": list(res.warnings),
         "timing": {"solve_s": res.solve_seconds, "total_s": res.total_seconds},
         "provenance": provenance(req, "rule of eq 61's form fitted by least squares in log space to the exact analytical "
-                                      "head-on solution over sampled ranges (THEORY section 10)"),
+                                      "head-on solution over sampled ranges (docs/theory.md §10)"),
     })
 
 

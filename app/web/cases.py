@@ -1,4 +1,4 @@
-"""HTML pages of the saved cases (API.md "Cases"): list, report (HTML and PDF), form, compare, downloads,
+"""HTML pages of the saved cases (docs/api.md "Cases"): list, report (HTML and PDF), form, compare, downloads,
 and the method documents the reports cite (``/docs/methods/<name>``, read-only, from the wheel)."""
 
 from __future__ import annotations

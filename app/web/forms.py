@@ -1,4 +1,4 @@
-"""The HTML form <-> ``HeadOnRequest`` (API.md, THEORY sections 1-5).
+"""The HTML form <-> ``HeadOnRequest`` (docs/api.md, docs/theory.md §1-5).
 
 The form is only another way to fill ``HeadOnRequest``: every input has a flat field name (the JSON
 path with dots, e.g. ``ship.length_m``) except the exactly-one-of choices, which are a radio button
@@ -101,7 +101,7 @@ GROUPS: tuple[Group, ...] = (
             ("lambda", "λ, non-dimensional (eq 29)"), ("inertia", "midship I [m⁴] with E"),
             ("frequency", "2-node frequency f1 [Hz]"), ("rigid", "rigid hull (no bending)"))),
         FieldDef("hull_stiffness_value", "Hull stiffness value", "λ | I | f1", "– | m⁴ | Hz",
-                 help="lambda = (β1L)⁴ EI / ((1+dz) ρw g Awp L³); f1 = √λ Ω / 2π (THEORY §9: Table 1 "
+                 help="lambda = (β1L)⁴ EI / ((1+dz) ρw g Awp L³); f1 = √λ Ω / 2π (docs/theory.md §9: Table 1 "
                       "f1 0.93 Hz vs Table 2 λ 25)"),
         FieldDef("ship.youngs_modulus_gpa", "Young's modulus (with I only)", "E", "GPa", default="207"),
         FieldDef("ship.bending_modes", "Number of bending modes", "N", "0..5", kind="int",
@@ -111,7 +111,7 @@ GROUPS: tuple[Group, ...] = (
                           ("uniform", "uniform (eqs 43-48)"),
                           ("tabulated", "tabulated (below)")),
                  help="consistent: honours R_th and R_A2; uniform: the report's eqs 43-48 as printed, which leave "
-                      "a non-zero moment at the stern when R_th, R_A2 ≠ 1 (THEORY §3)"),
+                      "a non-zero moment at the stern when R_th, R_A2 ≠ 1 (docs/theory.md §3)"),
         FieldDef("ship.mass_distribution.x_over_l", "Table: stations from the stern", "x'/L", "–", kind="list",
                  help="numbers separated by spaces or commas, 0 (stern) to 1 (bow)"),
         FieldDef("ship.mass_distribution.mass_t_per_m", "Table: sectional mass", "m", "t/m", kind="list"),
@@ -139,7 +139,7 @@ GROUPS: tuple[Group, ...] = (
         FieldDef("ice.floe.added_mass_heave", "Floe heave added mass (blank: ship's dz)", "dz_i", "–"),
         FieldDef("ice.floe.edge_term_sign", "Sign of the 4(H/D) G_μ2 term of G_i", kind="select",
                  default="printed", choices=(("printed", "+ as printed in eq 35"), ("derived", "− as derived in eq 32")),
-                 help="THEORY §9; the effect on Fmax is under 1 %"),
+                 help="docs/theory.md §9; the effect on Fmax is under 1 %"),
     ), help="Only used with a round floe."),
     Group("scenario", "Scenario", (
         FieldDef("speed_unit", "Speed unit", kind="radio", default="kn", choices=(("kn", "knots"), ("m_s", "m/s"))),

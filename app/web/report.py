@@ -191,7 +191,7 @@ def _methods(req: HeadOnRequest, result: dict) -> dict:
                 "R_A2 different from 1 this is not consistent with the pitch inertia and waterplane inertia, so the "
                 "shear and moment do not vanish at the free stern end (residual stated below).")
     elif kind == "consistent":
-        dist = ("Consistent distributions (THEORY §3): m(u) = m0 (1 + c P2(u)), c = 5(R_th² − 1)/2, and the same form "
+        dist = ("Consistent distributions (docs/theory.md §3): m(u) = m0 (1 + c P2(u)), c = 5(R_th² − 1)/2, and the same form "
                 "for the breadth with R_A2, u = 2ξ/L; they keep the totals and the centroid and match the second "
                 "moments, so Q and M vanish at both ends by the heave and pitch equations.")
     else:

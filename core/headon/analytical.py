@@ -1,4 +1,4 @@
-"""End-to-end analytical head-on solution (THEORY.md sections 2-5).
+"""End-to-end analytical head-on solution (docs/theory.md §2-5).
 
 ``solve_headon`` is the single-case driver used by the API: oscillator system, roots and residues,
 Fmax, time histories, hull girder envelopes, the eq 61 one-line-formula value and the eq 70 C2 correction.
@@ -27,7 +27,7 @@ from core.headon.modal import ModalSolution, PeakResult, find_peak, solve_modal
 from core.headon.one_line import in_validity_range, one_line_fmax_n
 from core.headon.system import HeadOnParams, OscillatorSystem, PhysicalInputError, build_system
 
-#: Time-grid density for envelopes and histories: points per shortest period (THEORY section 3).
+#: Time-grid density for envelopes and histories: points per shortest period (docs/theory.md §3).
 ENVELOPE_POINTS_PER_PERIOD = 64
 #: Search grid of find_peak (then Newton-refined); the same for single cases and batches.
 PEAK_POINTS_PER_PERIOD = 8
@@ -134,7 +134,7 @@ def solve_headon(
     table=None,
     n_stations: int = 201,
 ) -> HeadOnSolution:
-    """Analytical head-on ram for one case (THEORY sections 2-5; eqs 12-42, 43-49, 50-63, 61, 64-70).
+    """Analytical head-on ram for one case (docs/theory.md §2-5; eqs 12-42, 43-49, 50-63, 61, 64-70).
 
     ``params`` in SI (m, kg, rad, N/m, m/s); the solution in SI: forces [N], times [s], shear [N], moment [N m].
     """

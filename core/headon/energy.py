@@ -1,4 +1,4 @@
-"""Energy method for a power-law crushing pressure and the C2 correction (THEORY.md section 5; eqs 64-70).
+"""Energy method for a power-law crushing pressure and the C2 correction (docs/theory.md §5; eqs 64-70).
 
 The ship's kinetic energy normal to the stem, T_n = 1/2 M (1 + dx) (v sin beta)^2 (eq 66), is spent
 crushing the ice, F_n = a u^(2(1-C2)) (eq 65). Then (eqs 67-69)

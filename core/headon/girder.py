@@ -1,4 +1,4 @@
-"""Hull girder vertical shear force and bending moment during the ram (THEORY.md section 3; eqs 43-49).
+"""Hull girder vertical shear force and bending moment during the ram (docs/theory.md §3; eqs 43-49).
 
 Loads on the girder forward of a station xi (from the CG, positive forward): inertia of the
 sectional mass m(eta) (with heave added mass), hydrostatic restoring of the breadth b(eta), and the
@@ -53,7 +53,7 @@ def consistent_shape(x_over_l, gyradius, field_name: str):
     """Normalised consistent distribution 1 + c P2(2 x'/L - 1), c = 5 (R^2 - 1)/2, for one or many R [-].
 
     Returns shape (n_stations,) for a scalar R, (n, n_stations) for an array. Refuses R outside
-    0.775..1.342 where the P2 family would turn negative (THEORY section 3).
+    0.775..1.342 where the P2 family would turn negative (docs/theory.md §3).
     """
     u = 2.0 * np.asarray(x_over_l, dtype=float) - 1.0
     p2 = 0.5 * (3.0 * u**2 - 1.0)
@@ -75,7 +75,7 @@ def station_grid(n_stations: int = 201) -> np.ndarray:
 
 def make_distribution(kind, *, length_m, mass_kg, waterplane_area_m2, added_mass_heave,
                       pitch_gyradius, waterplane_gyradius, table=None, n_stations: int = 201) -> Distribution:
-    """Build the mass [kg/m] and breadth [m] distribution of ``kind`` ("uniform", "consistent", "tabulated"; THEORY section 3).
+    """Build the mass [kg/m] and breadth [m] distribution of ``kind`` ("uniform", "consistent", "tabulated"; docs/theory.md §3).
 
     ``table`` = (x_over_l, mass_kg_m, breadth_m) for "tabulated", linearly interpolated and scaled so
     the mass integrates to M and the breadth to Awp (the scale factors are kept for the report).
@@ -196,7 +196,7 @@ def envelope(amps: GirderAmplitudes, omega_j: np.ndarray, t_s: np.ndarray) -> Gi
     )
 
 
-# --- vectorised peak bending moment over many cases (rule synthesis, THEORY section 10) -------------
+# --- vectorised peak bending moment over many cases (rule synthesis, docs/theory.md §10) -------------
 
 #: Coarse search grid of :func:`peak_moment_batch`: time points per shortest period (then Newton),
 #: and every ``MOMENT_STATION_STRIDE``-th station (then all stations at the candidate times).

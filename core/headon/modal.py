@@ -1,4 +1,4 @@
-"""Roots, residues and time histories of the analytical head-on ram (THEORY.md section 2; eqs 39-42, 56-60).
+"""Roots, residues and time histories of the analytical head-on ram (docs/theory.md §2; eqs 39-42, 56-60).
 
 H(sigma) is strictly increasing between its poles -omega_k^2, so each of its K+1 real roots is
 bracketed: one below the lowest pole, one in each gap, one in (-min omega_k^2, 0). The roots are
@@ -198,7 +198,7 @@ def find_peak(sol: ModalSolution, *, points_per_period: int = 12, candidates: in
 
     A grid of ``points_per_period`` per shortest period finds the first sign change of F_n and the
     largest grid maxima; the end is refined by safeguarded Newton and the ``candidates`` largest local
-    maxima by Newton (guards against the two near-equal humps of THEORY section 4). A candidate is
+    maxima by Newton (guards against the two near-equal humps of docs/theory.md §4). A candidate is
     not refined when it cannot win: a local maximum of F_n lies within one grid step dt of its grid
     maximum, so it exceeds the grid value by at most max|F''| dt^2 / 2 <= sum_j |b_j| omega_j^2 dt^2 / 2,
     and a candidate whose grid value plus sum_j |b_j| omega_j^2 dt^2 stays below the best grid value is

@@ -1,9 +1,9 @@
-"""Hull bending mode shapes (THEORY.md section 2, eqs 22-29) and their mass-consistent variant.
+"""Hull bending mode shapes (docs/theory.md §2, eqs 22-29) and their mass-consistent variant.
 
 The report uses the free-free modes of a uniform beam, W_n(x') = cos(b x') + cosh(b x') - s_n (sin(b x') + sinh(b x')),
 normalised so that int_0^1 W_n^2 d(x'/L) = 1 and |W_n| = 2 at both ends. With a non-uniform mass
 distribution these shapes are no longer orthogonal to rigid heave and pitch, and the hull girder
-shear and moment do not vanish at the stern (THEORY section 3). For the "consistent" and tabulated
+shear and moment do not vanish at the stern (docs/theory.md §3). For the "consistent" and tabulated
 distributions the product therefore Gram-Schmidt-orthogonalises the uniform-beam shapes, in the
 mass-weighted inner product, against rigid heave, rigid pitch and the lower modes, and renormalises
 them to unit modal mass. The frequencies omega_n stay those of eq 29 (a Ritz-type choice, stated in

@@ -1,4 +1,4 @@
-"""The one-line formula for the maximum bow force (THEORY.md section 4; report eq 61).
+"""The one-line formula for the maximum bow force (docs/theory.md §4; report eq 61).
 
 "Rule" in this code base means IACS UR I2 only (core.rules); eq 61 is "the one-line formula".
 """

@@ -1,4 +1,4 @@
-"""Oscillators and free masses of the head-on ram (THEORY.md section 2; report eqs 12-42, 50-57).
+"""Oscillators and free masses of the head-on ram (docs/theory.md §2; report eqs 12-42, 50-57).
 
 The ship (surge, heave, pitch, ``n`` free-free bending modes) and an optional round floe (surge,
 edge heave) are coupled only through the bow force F_n. With sigma = s^2 the force transfer
@@ -37,7 +37,7 @@ class FloeParams:
 
 @dataclass(frozen=True)
 class HeadOnParams:
-    """Head-on ram case in SI units (THEORY.md sections 1-2). Fields broadcast as numpy arrays."""
+    """Head-on ram case in SI units (docs/theory.md §1-2). Fields broadcast as numpy arrays."""
 
     length_m: float | np.ndarray
     mass_kg: float | np.ndarray  # displacement mass M, without added mass
@@ -113,12 +113,12 @@ def lambda_from_inertia(midship_inertia_m4, youngs_modulus_pa, length_m, waterpl
 
 
 def lambda_from_frequency(frequency_hz, mass_kg, waterplane_area_m2):
-    """lambda [-] from the uncoupled first bending frequency f1 [Hz], f1 = sqrt(lambda) Omega / (2 pi) (eqs 29, 53; THEORY section 9); mass [kg], Awp [m^2]."""
+    """lambda [-] from the uncoupled first bending frequency f1 [Hz], f1 = sqrt(lambda) Omega / (2 pi) (eqs 29, 53; docs/theory.md §9); mass [kg], Awp [m^2]."""
     return (2.0 * np.pi * frequency_hz / omega_heave_rad_s(mass_kg, waterplane_area_m2)) ** 2
 
 
 def build_system(p: HeadOnParams) -> OscillatorSystem:
-    """Assemble the oscillators of eqs 16, 22-29, 31-37 for a batch of cases (THEORY section 2) [SI: omega2 1/s^2, gains 1/kg]."""
+    """Assemble the oscillators of eqs 16, 22-29, 31-37 for a batch of cases (docs/theory.md §2) [SI: omega2 1/s^2, gains 1/kg]."""
     n_modes = int(p.bending_modes)
     if not 0 <= n_modes <= MAX_BENDING_MODES:
         raise PhysicalInputError("ship.bending_modes", f"bending_modes must be 0..{MAX_BENDING_MODES}")
@@ -185,7 +185,7 @@ def build_system(p: HeadOnParams) -> OscillatorSystem:
         m_disc = np.pi * rho_i * h * d**2 / 4.0
         m_ix = (1.0 + dx_i) * m_disc  # eq 31
         m_iz = (1.0 + dz_i) * m_disc
-        g_i = 5.0 * g_mu1 + p.floe.ice_sign * 4.0 * (h / d) * g_mu2  # eq 35 (sign: THEORY section 9)
+        g_i = 5.0 * g_mu1 + p.floe.ice_sign * 4.0 * (h / d) * g_mu2  # eq 35 (sign: docs/theory.md §9)
         if np.any(g_i <= 0.0):
             raise PhysicalInputError("ice.floe", "the floe edge factor G_i is not positive")
         c_ix = keq * g_mu2 * sin_b / m_ix

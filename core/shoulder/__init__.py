@@ -1,6 +1,6 @@
 """3D shoulder impact ("Sii", TP 12734E section 4) and the 1D energy (Popov) estimate.
 
-THEORY.md section 7 and THEORY-shoulder.md. SI units throughout.
+docs/theory.md §7 and docs/theory-shoulder.md. SI units throughout.
 """
 
 from .model import (

@@ -1,9 +1,9 @@
 """Hydrostatics, bow-plate and floe geometry and contact areas of the 3D shoulder model.
 
-TP 12734E (Daley, Hayward, Riska 1996) section 4.3; THEORY.md section 7 and
-THEORY-shoulder.md sections 1-5. Pure functions on floats (and numpy arrays where noted).
+TP 12734E (Daley, Hayward, Riska 1996) section 4.3; docs/theory.md §7 and
+docs/theory-shoulder.md §1-5. Pure functions on floats (and numpy arrays where noted).
 
-Coordinates (THEORY-shoulder 1): right-handed, x forward, y to port, z up; ship body axes with
+Coordinates (docs/theory-shoulder.md §1): right-handed, x forward, y to port, z up; ship body axes with
 the origin at the ship CG (amidships, KG above the keel). The floe lies off the port bow.
 """
 
@@ -137,7 +137,7 @@ def floe_derived(
 
 @dataclass(frozen=True)
 class PlateGeometry:
-    """Bow plate and initial floe placement (THEORY-shoulder 4), ship body axes [m]."""
+    """Bow plate and initial floe placement (docs/theory-shoulder.md §4), ship body axes [m]."""
 
     normal_body: tuple[float, float, float]  # outward unit normal n of the port bow plate
     point_body_m: tuple[float, float, float]  # waterline impact point P (= ref1)

@@ -1,4 +1,4 @@
-"""1D energy (Popov) estimate of a shoulder impact (THEORY.md section 7, THEORY-shoulder.md 7).
+"""1D energy (Popov) estimate of a shoulder impact (docs/theory.md §7, docs/theory-shoulder.md §7).
 
 Popov et al. (1969) mass reduction, as used by Daley (1999) and in the IACS Polar Class
 background: the collision is reduced to one dimension along the plate normal n at the first
@@ -49,7 +49,7 @@ def normal_speed_m_s(case) -> float:
 
 
 def popov_estimate(case) -> PopovResult:
-    """Popov 1D energy estimate for a ShoulderCase (THEORY-shoulder 7; eqs 71-74, 91-93) [SI: N, kg, m/s, J, m, s].
+    """Popov 1D energy estimate for a ShoulderCase (docs/theory-shoulder.md §7; eqs 71-74, 91-93) [SI: N, kg, m/s, J, m, s].
 
     1/M_ship = l^2/(m Cx) + m_^2/(m Cy) + n_^2/(m Cz) + sum lambda_k^2 / (I_k CI_k),
     lambda = r x n at the first contact point C0 (from the ship CG);

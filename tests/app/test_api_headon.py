@@ -1,4 +1,4 @@
-"""REST contract of the head-on endpoints (API.md): names, units, 422s that name the field."""
+"""REST contract of the head-on endpoints (docs/api.md): names, units, 422s that name the field."""
 
 from __future__ import annotations
 
@@ -21,7 +21,7 @@ def locs(resp):
 
 
 def test_arctic_example_matches_api_md_response():
-    """API.md's example response: Fmax about 28.0 MN normal, 22.9 vertical, t_max 7.6 s, contact 16.2 s."""
+    """docs/api.md's example response: Fmax about 28.0 MN normal, 22.9 vertical, t_max 7.6 s, contact 16.2 s."""
     r = client.post("/api/v1/headon", json=ARCTIC_EXAMPLE)
     assert r.status_code == 200
     d = r.json()
@@ -47,7 +47,7 @@ def test_arctic_example_matches_api_md_response():
 def test_uniform_distribution_reports_end_residual():
     d = client.post("/api/v1/headon", json=case(ship__mass_distribution="uniform")).json()
     assert d["hull_girder"]["mass_distribution"] == "uniform"
-    assert d["hull_girder"]["end_moment_residual_mnm"] > 300.0  # THEORY section 3: about 440 MNm
+    assert d["hull_girder"]["end_moment_residual_mnm"] > 300.0  # docs/theory.md §3: about 440 MNm
 
 
 def test_tabulated_distribution_uniform_table_equals_uniform():
@@ -68,14 +68,14 @@ def test_finite_floe_example():
 def test_ice_from_pressure_c1_with_c2_correction():
     d = client.post("/api/v1/headon", json=case(ice__equivalent_stiffness_mn_m=..., ice__pressure_c1_mpa=3.0,
                                                  ice__pressure_exponent_c2=0.0)).json()
-    assert d["c2_correction"]["factor"] == pytest.approx(2.0, rel=0.05)  # THEORY section 5 at 4 kn
+    assert d["c2_correction"]["factor"] == pytest.approx(2.0, rel=0.05)  # docs/theory.md §5 at 4 kn
     assert d["c2_correction"]["fmax_normal_mn"] == pytest.approx(d["fmax_normal_mn"] * d["c2_correction"]["factor"])
     assert any("C2" in w for w in d["warnings"])
 
 
 def test_stiffness_alternatives_give_lambda():
     f1 = client.post("/api/v1/headon", json=case(ship__hull_stiffness_lambda=..., ship__first_bending_frequency_hz=0.81)).json()
-    assert f1["hull_stiffness_lambda"] == pytest.approx(25.0, rel=0.02)  # THEORY section 9: lambda 25 <-> 0.81 Hz
+    assert f1["hull_stiffness_lambda"] == pytest.approx(25.0, rel=0.02)  # docs/theory.md §9: lambda 25 <-> 0.81 Hz
     ei = client.post("/api/v1/headon", json=case(ship__hull_stiffness_lambda=..., ship__midship_inertia_m4=100.0)).json()
     assert ei["hull_stiffness_lambda"] > 0
     rigid = client.post("/api/v1/headon", json=case(ship__hull_stiffness_lambda=..., ship__bending_modes=...)).json()

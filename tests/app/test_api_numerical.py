@@ -28,7 +28,7 @@ def test_two_way_linear_law_equals_the_analytical_endpoint(case):
 
 
 def test_c2_zero_irreversible_between_analytical_and_eq70():
-    """THEORY section 6: with C1 = 3 MPa the numerical C2 = 0 force is about 1.4-1.5 x the C2 = 0.5 one,
+    """docs/theory.md §6: with C1 = 3 MPa the numerical C2 = 0 force is about 1.4-1.5 x the C2 = 0.5 one,
     below the eq 70 estimate (about 2.0 at 4 kn)."""
     d = client.post("/api/v1/headon/numerical", json=NUMERICAL_EXAMPLE).json()
     half = copy.deepcopy(NUMERICAL_EXAMPLE)

@@ -1,4 +1,4 @@
-"""Cases (API.md "Cases"; issue 14): saved, revisioned, owned, hashed; HTML, PDF, compare, round trip.
+"""Cases (docs/api.md "Cases"; issue 14): saved, revisioned, owned, hashed; HTML, PDF, compare, round trip.
 
 Every test runs on its own SQLite file (Settings overridden) with two API keys, k1 and k2.
 """

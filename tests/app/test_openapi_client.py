@@ -91,7 +91,7 @@ def test_arctic_and_one_job_through_the_generated_client(generated):
     req = models.HeadOnRequest.from_dict(ARCTIC_EXAMPLE)
     res = headon_analytical.sync(client=client, body=req)
     assert isinstance(res, models.HeadOnResult), res
-    assert res.fmax_normal_mn == pytest.approx(28.0, abs=0.3)  # report Table 2 case: 28.0 MN (API.md)
+    assert res.fmax_normal_mn == pytest.approx(28.0, abs=0.3)  # report Table 2 case: 28.0 MN (docs/api.md)
     assert isinstance(res.hull_girder, models.HullGirderOut)
 
     job = jobs_create.sync(client=client, body=models.HeadonJobCreate(kind="headon", input_=req))

@@ -216,7 +216,7 @@ def test_lambda_from_ei_equals_eq29_and_the_beam_frequency():
 
 
 def test_lambda_from_f1_round_trips_to_the_uncoupled_first_mode_frequency():
-    """THEORY's f1 = sqrt(lambda) Omega / (2 pi): lambda from f1 = 0.93 Hz (Table 1) is
+    """docs/theory.md's f1 = sqrt(lambda) Omega / (2 pi): lambda from f1 = 0.93 Hz (Table 1) is
     (2 pi 0.93 / Omega)^2 (hand, 1e-9), and the builder's first pole is then (2 pi f1)^2 (1e-9);
     Table 2's lambda = 25 gives f1 = 0.81 Hz (2 printed digits)."""
     om = math.sqrt(RHO_W * GRAV * 3900.0 / 38030e3)
@@ -305,7 +305,7 @@ def test_build_system_ship_coefficients_equal_the_report_equations(over):
 
 
 def test_c_n_equals_the_printed_4_kappa_form():
-    """C_n = 4 kappa Omega^2 G_mu1 cos b / (1 + dz) (THEORY's restatement of eq 51) for every mode."""
+    """C_n = 4 kappa Omega^2 G_mu1 cos b / (1 + dz) (docs/theory.md's restatement of eq 51) for every mode."""
     s = build_system(arctic(bending_modes=2, kappa=0.37))
     g1 = math.cos(math.radians(30)) - 0.1 * math.sin(math.radians(30))
     want = 4 * 0.37 * RHO_W * GRAV * 3900.0 / 38030e3 * g1 * math.cos(math.radians(30)) / 1.85

@@ -1,4 +1,4 @@
-"""THEORY.md section 6: the numerical 2D head-on ram (report section 3.7, Figs 31, 38-40).
+"""docs/theory.md §6: the numerical 2D head-on ram (report section 3.7, Figs 31, 38-40).
 
 Each test names the case it reproduces and states its tolerance. M.V. ARCTIC from tests.conftest.
 """
@@ -115,7 +115,7 @@ def test_rk4_converges_to_adaptive(c2, min_ratio):
 
 @pytest.mark.parametrize("speed_kn", [2.0, 4.0, 6.0, 8.0, 10.0])
 def test_c2_ratio_figs_38_40(speed_kn):
-    """THEORY section 6 with C1 = 3 MPa, M.V. ARCTIC with a rigid hull (the report's numerical model,
+    """docs/theory.md §6 with C1 = 3 MPa, M.V. ARCTIC with a rigid hull (the report's numerical model,
     section 3.7: "only rigid body motions"): Fmax(C2 = 0)/Fmax(C2 = 0.5) about 1.4-1.5 for irreversible
     crushing, 1.45-2.1 for two-way and 1.6-2.7 for eq 70 (2-10 kn); 5 %."""
     d = c2_study(arctic(speed_m_s=speed_kn * KNOT, **RIGID), PressureLaw(c1_pa=C1), [0.0, 0.5])
@@ -142,7 +142,7 @@ def test_c2_ratio_irreversible_nearly_speed_independent():
 def test_arctic_kappa_05_two_way_vs_irreversible():
     """M.V. ARCTIC (rigid hull, as the report's numerical model), kappa 0.5, 4 kn, keq-linear contact
     (C2 = 0.5 law with C1 chosen so that keq in series with k_ice = 20 GN/m is 0.5 rho_w g Awp):
-    THEORY about 39.5 MN two-way, 35.4 MN irreversible; 5 % allowed, 1 % asserted (observed 39.51 /
+    docs/theory.md about 39.5 MN two-way, 35.4 MN irreversible; 5 % allowed, 1 % asserted (observed 39.51 /
     35.43 MN). Irreversible is lower. With one bending mode (lambda 25): 38.99 / 34.44 MN."""
     params = arctic(kappa=0.5, **RIGID)
     keq = 0.5 * RHO_W * G * 3900.0
@@ -200,7 +200,7 @@ def test_combined_bow_heave_option_fig30():
 
 
 def test_bounce_period_arctic():
-    """Elastic bounce period 2 pi / sqrt(k_ice sum(-f g / m)): THEORY's 0.18 s for M.V. ARCTIC with a
+    """Elastic bounce period 2 pi / sqrt(k_ice sum(-f g / m)): docs/theory.md's 0.18 s for M.V. ARCTIC with a
     rigid hull (2 %); the first bending mode adds bow compliance, 0.14 s."""
     t1 = float(bounce_period_s(build_dof(arctic()), 20e9)[0])
     t0 = float(bounce_period_s(build_dof(arctic(**RIGID)), 20e9)[0])

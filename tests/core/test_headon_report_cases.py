@@ -1,6 +1,6 @@
-"""THEORY.md section 8: the report's head-on validation targets (M.V. ARCTIC, Tables 1-2, Figs 6-28).
+"""docs/theory.md §8: the report's head-on validation targets (M.V. ARCTIC, Tables 1-2, Figs 6-28).
 
-Tolerances are the ones THEORY section 8 states; each test names the figure or table it reproduces.
+Tolerances are the ones docs/theory.md §8 states; each test names the figure or table it reproduces.
 The report's own uniform mass distribution is used where the figure comes from the report.
 """
 
@@ -47,14 +47,14 @@ def test_arctic_frequencies_fig6_qualitative():
 
 
 def test_arctic_rule_formula_eq61_close_at_kappa_0_2():
-    """Section 3.5: eq 61 and the exact solution agree within a few % at the ARCTIC case (THEORY: -0.7 %)."""
+    """Section 3.5: eq 61 and the exact solution agree within a few % at the ARCTIC case (docs/theory.md: -0.7 %)."""
     sol = solve_headon(arctic(kappa=0.2), mass_distribution="uniform")
     assert sol.one_line_in_validity_range
     assert sol.one_line_deviation_percent == pytest.approx(-0.7, abs=0.3)
 
 
 def test_rule_formula_eq61_exceeds_claimed_4_percent_at_beta_20_kappa_1():
-    """THEORY section 4: the report's +-4 % claim fails at beta = 20 deg, kappa = 1 (found about +18 %).
+    """docs/theory.md §4: the report's +-4 % claim fails at beta = 20 deg, kappa = 1 (found about +18 %).
 
     This documents the disagreement; the exact model is never tuned to the claim.
     """
@@ -78,8 +78,8 @@ def test_geosim_exponents_fig21():
 
 
 def test_friction_study_fig16_vertical_force_falls_10_percent_per_0_1():
-    """Fig 16 / THEORY section 8: mu changes the (vertical) bow force by about 10 % per 0.1 in mu;
-    eq 13 as printed gives a decrease (THEORY section 9). The vertical force F_z = G_mu1 F_n is the
+    """Fig 16 / docs/theory.md §8: mu changes the (vertical) bow force by about 10 % per 0.1 in mu;
+    eq 13 as printed gives a decrease (docs/theory.md §9). The vertical force F_z = G_mu1 F_n is the
     quantity: observed -9.6 % and -10.2 % per step; window -13 % .. -7 %. A sign error in G_mu1
     gives about -1 %, one in G_mu2 gives +2 % .. +8 %: both fail. (The normal force alone moves
     about -4 % per step and a G_mu1 sign error still moves it -6 %, so it cannot tell them apart.)"""
@@ -108,7 +108,7 @@ def test_finite_floe_monotone_to_infinite_figs26_27():
 
 @pytest.mark.parametrize("speed_kn, expected", [(2, 1.6), (4, 2.0), (6, 2.3), (8, 2.5)])
 def test_c2_correction_eq70_fig28(speed_kn, expected):
-    """Fig 28 / THEORY section 5: r(C2 = 0) for ARCTIC, C1 = 3 MPa, about 1.6/2.0/2.3/2.5 at 2-8 kn (5 %)."""
+    """Fig 28 / docs/theory.md §5: r(C2 = 0) for ARCTIC, C1 = 3 MPa, about 1.6/2.0/2.3/2.5 at 2-8 kn (5 %)."""
     t_n = normal_kinetic_energy_j(38030e3, 0.05, speed_kn * KNOT, np.radians(30.0))
     r = float(c2_correction_factor(3e6, 0.0, np.radians(30.0), np.radians(30.0), t_n))
     assert r == pytest.approx(expected, rel=0.05)
@@ -122,20 +122,20 @@ def test_energy_method_force_below_analytical():
 
 
 def test_uniform_distribution_leaves_stern_moment_section3():
-    """THEORY section 3: the report's uniform distribution leaves about -220..+440 MNm at the free stern."""
+    """docs/theory.md §3: the report's uniform distribution leaves about -220..+440 MNm at the free stern."""
     env = solve_headon(arctic(kappa=0.2), mass_distribution="uniform").envelope
     assert env.moment_min[0] / 1e6 == pytest.approx(-220.0, rel=0.05)
     assert env.moment_max[0] / 1e6 == pytest.approx(440.0, rel=0.05)
 
 
 def test_girder_peak_locations_section9():
-    """THEORY section 9: with the printed equations the moment envelope peaks near x'/L = 0.70."""
+    """docs/theory.md §9: with the printed equations the moment envelope peaks near x'/L = 0.70."""
     env = solve_headon(arctic(kappa=0.2), mass_distribution="uniform").envelope
     assert env.x_over_l_of_peak_moment == pytest.approx(0.70, abs=0.03)
 
 
 def test_consistent_moment_larger_and_further_aft_section3():
-    """THEORY section 3: the consistent envelope is markedly larger than the uniform one and peaks further aft."""
+    """docs/theory.md §3: the consistent envelope is markedly larger than the uniform one and peaks further aft."""
     uni = solve_headon(arctic(kappa=0.2), mass_distribution="uniform").envelope
     con = solve_headon(arctic(kappa=0.2), mass_distribution="consistent").envelope
     assert con.peak_moment_nm > 1.15 * uni.peak_moment_nm

@@ -128,7 +128,7 @@ def test_force_linear_in_speed_and_residues_sum_to_one(case, speed_m_s):
 @settings(max_examples=30, deadline=None)
 @given(case_strategy)
 def test_consistent_distribution_shear_and_moment_vanish_at_both_ends(case):
-    """THEORY section 3: with the consistent distribution Q and M vanish at the stern, and M at the bow,
+    """docs/theory.md §3: with the consistent distribution Q and M vanish at the stern, and M at the bow,
     within 1 % of their envelope peaks; the bow shear equals the bow point load -G_mu1 F_n."""
     sol = solve_headon(arctic(**case), mass_distribution="consistent")
     env = sol.envelope
@@ -140,8 +140,7 @@ def test_consistent_distribution_shear_and_moment_vanish_at_both_ends(case):
 
 def consistent_bow_values(r_th: float, n_modes: int) -> np.ndarray:
     """Bow values of the consistent-mass modes, built here with scipy quad (not Simpson, not
-    core.headon.modes): mass m(u)/m0 = 1 + c P2(u), u = 2 x'/L - 1, c = 5 (R_th^2 - 1)/2 (THEORY
-    section 3); uniform-beam shapes W_n (eqs 22-28, written out here) Gram-Schmidt-orthogonalised
+    core.headon.modes): mass m(u)/m0 = 1 + c P2(u), u = 2 x'/L - 1, c = 5 (R_th^2 - 1)/2 (docs/theory.md §3); uniform-beam shapes W_n (eqs 22-28, written out here) Gram-Schmidt-orthogonalised
     in the m-weighted inner product against rigid heave, rigid pitch and the lower modes, unit
     modal mass int m/m0 W^2 dx' = 1. Returns W_n(x' = L)."""
     c = 2.5 * (r_th**2 - 1.0)
@@ -178,7 +177,7 @@ def consistent_bow_values(r_th: float, n_modes: int) -> np.ndarray:
 
 @pytest.mark.parametrize("r_th, n_modes", [(0.83, 1), (0.83, 3), (1.2, 2)])
 def test_consistent_mass_modes_equal_an_independent_ode(r_th, n_modes):
-    """THEORY section 3's default consistent mass distribution: the residue solution with the
+    """docs/theory.md §3's default consistent mass distribution: the residue solution with the
     consistent modes equals a direct solve_ivp integration of the same equations whose mode bow
     values come from consistent_bow_values (quad Gram-Schmidt, written here). Tolerance 1e-6 of
     Fmax over the contact (observed <= 7e-9; bow values agree to 2e-7 with the product's 201-point

@@ -1,4 +1,4 @@
-"""THEORY.md section 10: design-rule synthesis. Expected values follow from the model, not from a fit.
+"""docs/theory.md §10: design-rule synthesis. Expected values follow from the model, not from a fit.
 
 Each test names the case; tolerances are stated in the docstrings. Sample counts are kept small
 (2^9-2^13) so the file runs in seconds on a shared machine.
@@ -53,10 +53,10 @@ def test_rigid_ship_infinite_ice_speed_exponent_1_and_buoyancy_exponent_half():
 def test_eq61_form_over_eq61_range_kappa_near_0_4_sin_beta_well_above_0_2():
     """Eq 61's own terms over its own range (beta 20-40 deg, kappa 0.1-1, M.V. ARCTIC with one mode).
 
-    THEORY section 10: kappa lands close to eq 61's 0.4, the sin(beta) exponent well above 0.2 (the
+    docs/theory.md §10: kappa lands close to eq 61's 0.4, the sin(beta) exponent well above 0.2 (the
     local exponent grows from ~0.2 at kappa 0.1 to ~0.5 at kappa 1). Found here (2^12 Sobol samples):
     kappa ~0.36, sin beta ~0.39; asserted kappa in [0.3, 0.45], sin beta in [0.3, 0.5]. Eq 61 itself
-    misses its claimed +-4 % on the same samples (THEORY section 4: about -3 % to +18 %)."""
+    misses its claimed +-4 % on the same samples (docs/theory.md §4: about -3 % to +18 %)."""
     res = synthesize_rule(arctic(), EQ61_RANGES, terms=EQ61_TERMS, samples=2**12, seed=1)
     e = dict(zip(res.terms, res.exponents))
     assert 0.30 <= e["kappa"] <= 0.45
@@ -67,7 +67,7 @@ def test_eq61_form_over_eq61_range_kappa_near_0_4_sin_beta_well_above_0_2():
 
 
 def test_local_sin_beta_exponent_grows_with_kappa():
-    """THEORY section 10: at fixed kappa the sin(beta) exponent is ~0.2 at kappa 0.1 and ~0.5 at kappa 1
+    """docs/theory.md §10: at fixed kappa the sin(beta) exponent is ~0.2 at kappa 0.1 and ~0.5 at kappa 1
     (rigid ship, speed and geosim exact). Asserted: 0.1-0.3 and 0.4-0.6, and increasing."""
     found = []
     for kappa in (0.1, 1.0):

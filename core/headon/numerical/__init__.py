@@ -1,6 +1,6 @@
-"""Numerical 2D head-on ram in the time domain (THEORY.md section 6; report section 3.7, Figs 29-40).
+"""Numerical 2D head-on ram in the time domain (docs/theory.md §6; report section 3.7, Figs 29-40).
 
-Degrees of freedom (THEORY section 6 table), taken from :func:`core.headon.system.build_system` so that
+Degrees of freedom (docs/theory.md §6 table), taken from :func:`core.headon.system.build_system` so that
 the numerical and analytical models share one set of oscillators (including the consistent-mode option
 ``HeadOnParams.mode_mass_shape``). In the normalised form used here every coordinate obeys
 

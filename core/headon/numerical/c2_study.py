@@ -25,7 +25,7 @@ def c2_study(
     method: str = "adaptive",
     rtol: float = 1e-9,
 ) -> dict:
-    """Fmax [N] against the pressure-area exponent C2 [-] at fixed C1 [Pa] (report Figs 38-40, eqs 64-70, THEORY section 6).
+    """Fmax [N] against the pressure-area exponent C2 [-] at fixed C1 [Pa] (report Figs 38-40, eqs 64-70, docs/theory.md §6).
 
     Returns ``c2``, for each crushing mode ``fmax_<mode>_n`` and ``ratio_<mode>`` (to C2 = 0.5, computed
     with the same C1), the eq 70 values ``fmax_eq70_n`` / ``ratio_eq70`` (analytical Fmax at C2 = 0.5

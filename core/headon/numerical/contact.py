@@ -1,4 +1,4 @@
-"""Non-linear bow-ice contact of the numerical ram (THEORY.md sections 1, 5, 6; report eqs 5, 38, 64-65).
+"""Non-linear bow-ice contact of the numerical ram (docs/theory.md §1, 5, 6; report eqs 5, 38, 64-65).
 
 Crushing F = a u^n (eq 65, n = 2 (1 - C2), C2 in [0, 1) so n in (0, 2]) in series with the elastic
 ice spring k_ice (eq 5): the normal indentation delta = u + F / k_ice splits so that
@@ -14,7 +14,7 @@ psi is monotone; the root lies in [min(k delta/2, a (delta/2)^n), min(k delta, a
 the two terms of psi carries at least half of k delta), which brackets a safeguarded Newton started
 from the small-elastic-part series solution (2-4 iterations in practice). Vectorised over arrays; a scalar twin serves the adaptive solver.\nThe batched RK4 uses :func:`load_force_warm_n` (Newton on the crushed depth u from the previous stage).
 
-Irreversible crushing (THEORY section 6): with D the largest indentation so far and u_p = u(D) the
+Irreversible crushing (docs/theory.md §6): with D the largest indentation so far and u_p = u(D) the
 crushed depth, F = 0 for delta <= u_p, else min(k_ice (delta - u_p), F_load(delta)).
 """
 
@@ -186,6 +186,6 @@ def crushed_depth_m(delta_m, force_n, k_ice_n_m):
 
 
 def irreversible_force_n(delta_m, plastic_depth_m, load_n, k_ice_n_m):
-    """F = 0 for delta <= u_p, else min(k_ice (delta - u_p), F_load(delta)) [N] (THEORY section 6)."""
+    """F = 0 for delta <= u_p, else min(k_ice (delta - u_p), F_load(delta)) [N] (docs/theory.md §6)."""
     elastic = k_ice_n_m * (delta_m - plastic_depth_m)
     return np.where(delta_m > plastic_depth_m, np.minimum(elastic, load_n), 0.0)

@@ -1,4 +1,4 @@
-"""Degrees of freedom of the numerical ram (THEORY section 6; eqs 3, 12, 16, 22-37) and its time scales [SI]."""
+"""Degrees of freedom of the numerical ram (docs/theory.md §6; eqs 3, 12, 16, 22-37) and its time scales [SI]."""
 
 from __future__ import annotations
 
@@ -30,7 +30,7 @@ class Dof:
 
 
 def build_dof(params: HeadOnParams, bow_dof: str = "separate") -> Dof:
-    """Degrees of freedom of THEORY section 6 from :func:`build_system` (eqs 3, 12, 16, 22-37) [omega2 1/s^2, gain 1/kg]."""
+    """Degrees of freedom of docs/theory.md §6 from :func:`build_system` (eqs 3, 12, 16, 22-37) [omega2 1/s^2, gain 1/kg]."""
     if bow_dof not in ("separate", "combined"):
         raise PhysicalInputError("bow_dof", "bow_dof must be 'separate' or 'combined'")
     sys_ = build_system(params)
@@ -95,12 +95,12 @@ def build_dof(params: HeadOnParams, bow_dof: str = "separate") -> Dof:
 
 
 def bounce_period_s(dof: Dof, k_ice_n_m) -> np.ndarray:
-    """Elastic bounce period 2 pi / sqrt(k_ice sum(-f_k g_k / m_k)) [s] (THEORY section 6), per case."""
+    """Elastic bounce period 2 pi / sqrt(k_ice sum(-f_k g_k / m_k)) [s] (docs/theory.md §6), per case."""
     return 2.0 * np.pi / np.sqrt(np.asarray(k_ice_n_m, dtype=float) * dof.stiffness_sum)
 
 
 def fastest_period_s(dof: Dof, k_ice_n_m) -> np.ndarray:
-    """Shortest of the elastic bounce period and the highest oscillator period [s] (bounds dt; THEORY section 6, eq 5)."""
+    """Shortest of the elastic bounce period and the highest oscillator period [s] (bounds dt; docs/theory.md §6, eq 5)."""
     w_max = np.sqrt(np.max(dof.omega2, axis=-1))
     with np.errstate(divide="ignore"):
         t_osc = np.where(w_max > 0, 2.0 * np.pi / w_max, np.inf)

@@ -21,7 +21,7 @@ class PressureLaw:
 
     ``kind='power'``: p = C1 A^-C2, F = a u^(2 (1 - C2)) (eq 65); ``kind='constant'``: p = p0 = c1_pa on
     the nominal area, which is the power law with C2 = 0 (c2 is then ignored). Fields may be arrays
-    (batch use). ``elastic_stiffness_n_m`` is k_ice [N/m] (THEORY section 1: about 20 GN/m).
+    (batch use). ``elastic_stiffness_n_m`` is k_ice [N/m] (docs/theory.md §1: about 20 GN/m).
     """
 
     c1_pa: float | np.ndarray

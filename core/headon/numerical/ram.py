@@ -1,4 +1,4 @@
-"""The numerical head-on ram: one case (adaptive or RK4) or a vectorised RK4 batch (THEORY section 6) [SI]."""
+"""The numerical head-on ram: one case (adaptive or RK4) or a vectorised RK4 batch (docs/theory.md §6) [SI]."""
 
 from __future__ import annotations
 
@@ -68,7 +68,7 @@ def simulate_ram(
     rtol: float = 1e-10,
     max_steps: int | None = None,
 ) -> NumericalRamResult:
-    """One numerical head-on ram (THEORY section 6; report section 3.7).
+    """One numerical head-on ram (docs/theory.md §6; report section 3.7).
 
     ``law`` replaces ``params.keq_n_m`` for the contact; the analytical comparison uses the keq that the
     law gives at C2 = 0.5 (eq 38) in the same oscillator system, and eq 70 scales it to the law's C2.
@@ -153,7 +153,7 @@ def simulate_ram_batch(
     bow_dof: str = "separate",
     allow_unfinished: bool = False,
 ) -> NumericalBatchResult:
-    """Vectorised RK4 rams over a batch (array fields in ``params_batch`` and/or ``law``), one common dt [s] (THEORY section 6; eqs 3, 5, 65, 70).
+    """Vectorised RK4 rams over a batch (array fields in ``params_batch`` and/or ``law``), one common dt [s] (docs/theory.md §6; eqs 3, 5, 65, 70).
 
     Results per case: Fmax [N], times [s], indentation [m]; analytical and eq 70 values [N].
 

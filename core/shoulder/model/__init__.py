@@ -1,6 +1,6 @@
 """The 3D shoulder-impact ("Sii") time-domain model of TP 12734E section 4.3.
 
-THEORY.md section 7 (summary) and THEORY-shoulder.md (full construction). 20 states (Table 5):
+docs/theory.md §7 (summary) and docs/theory-shoulder.md (full construction). 20 states (Table 5):
 
     y0/y1 surge x, x'      y2/y3 sway y, y'      y4/y5 heave z, z'
     y6/y7 roll phi, phi'   y8/y9 pitch theta, theta'   y10/y11 yaw psi, psi'

@@ -1,4 +1,4 @@
-"""Inputs of one shoulder impact (THEORY section 7, report Tables 3-4) and the run limits [SI].
+"""Inputs of one shoulder impact (docs/theory.md §7, report Tables 3-4) and the run limits [SI].
 
 Inside core everything is SI: m, s, N, kg, rad, Pa.
 """
@@ -28,7 +28,7 @@ class SimulationCancelled(Exception):
 
 @dataclass(frozen=True)
 class ShoulderCase:
-    """Inputs of one shoulder impact, SI units. Option fields carry the THEORY §7 defaults.
+    """Inputs of one shoulder impact, SI units. Option fields carry the docs/theory.md §7 defaults.
 
     Give exactly one of ``block_coefficient`` and ``displacement_kg`` (then
     C_b = displacement / (rho_w L B T)).

@@ -1,6 +1,6 @@
 """Right-hand side of the 22 states (20 of Table 5 + contact and drag work), energies, initial state.
 
-THEORY-shoulder 2-5: rotation (eqs 88-90, [G14]), penetration and its velocity (sections 4.3.5,
+docs/theory-shoulder.md §2-5: rotation (eqs 88-90, [G14]), penetration and its velocity (sections 4.3.5,
 4.3.8), contact area (eqs 91-93, from :mod:`core.shoulder.geometry`), contact point (section 4.3.7),
 friction [G6], ship equations (eq 71), floe equations (eqs 80-82), drag (eq 85). SI units.
 """
@@ -18,7 +18,7 @@ FRICTION_V_EPS_M_S = 0.01  # regularisation of the slip direction [m/s]
 
 
 def rhs(Y: np.ndarray, p: dict, aux: bool = False):
-    """Derivatives of the 22 states, shape (22, N). THEORY-shoulder 2-5.
+    """Derivatives of the 22 states, shape (22, N). docs/theory-shoulder.md §2-5.
 
     Returns dY (and, with aux=True, a dict with the force, penetration, contact point, ...).
     """

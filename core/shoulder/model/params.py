@@ -1,4 +1,4 @@
-"""Per-case parameters of the 20-state model, packed into arrays over a batch (THEORY-shoulder 2-5).
+"""Per-case parameters of the 20-state model, packed into arrays over a batch (docs/theory-shoulder.md §2-5).
 
 Inertias with added-mass coefficients (eq 71, section 4.3.4), restoring stiffnesses (eqs 77-79,
 81-82), drag (eq 85, [G12]), plate geometry (section 4.3.5) and the contact law (eqs 91-93) [SI].

@@ -151,7 +151,7 @@ def simulate_batch(
     max_points: int = 2000,
     chunk_size: int = 1000,
 ) -> list[ShoulderResult]:
-    """Fixed-step RK4 (the report's rkfixed) of many cases at once, vectorised over the batch (THEORY section 7;
+    """Fixed-step RK4 (the report's rkfixed) of many cases at once, vectorised over the batch (docs/theory.md §7;
     eqs 71-93), dt_s and duration_s [s]; results in SI (N, m, rad, J).
 
     Every case is validated first (ShoulderInputError names the field; for a batch the message

@@ -1,11 +1,10 @@
-"""Design-rule synthesis: fit a rule of eq 61's form to the exact head-on model (THEORY.md section 10).
+"""Design-rule synthesis: fit a rule of eq 61's form to the exact head-on model (docs/theory.md §10).
 
 The rule is a product of powers of dimensional SI terms t_k,
 
     F_rule = C prod_k t_k^e_k,   ln F_rule = ln C + sum_k e_k ln t_k,
 
-fitted by linear least squares in log space over samples of the exact analytical model (THEORY
-sections 2-3) drawn from ranges of a base case. Reported: r^2 of ln F, the rule's error
+fitted by linear least squares in log space over samples of the exact analytical model (docs/theory.md §2-3) drawn from ranges of a base case. Reported: r^2 of ln F, the rule's error
 e = 100 (F_rule / F_exact - 1) [%] as min, p5, p50, p95, max, the conservative coefficient
 C_q = C exp(quantile_q(r)), r = ln F_exact - ln F_rule, and eq 61's error on the same samples.
 
@@ -38,8 +37,7 @@ unless ranged, so with a given keq kappa falls as 1/s^2).
 
 Samples the model refuses are not fitted but counted by reason: ``friction_lock`` (G_mu1 <= 0,
 eq 13), ``floe_not_plate`` (D < 2 H, eqs 31-37), ``floe_edge_factor`` (G_i <= 0, eq 35),
-``kappa_above_limit`` (kappa > MAX_KAPPA), ``gyradius_outside_consistent_family`` (THEORY
-section 3), ``non_positive`` (a term or the target not > 0, no logarithm), and
+``kappa_above_limit`` (kappa > MAX_KAPPA), ``gyradius_outside_consistent_family`` (docs/theory.md §3), ``non_positive`` (a term or the target not > 0, no logarithm), and
 ``model:<field>`` for any other refusal the solver raises on that case alone.
 
 Layout (one idea per module): ``sampling`` (ranges, unit-cube blocks, case_batch), ``exact`` (terms,

@@ -20,7 +20,7 @@ from core.studies.synthesis.formula import format_formula
 from core.studies.synthesis.parallel import evaluate_blocks, resolve_workers
 from core.studies.synthesis.sampling import BLOCK, Range, case_batch, sample_blocks, validate_ranges
 
-#: Largest sample count accepted (API.md: up to 10^5 synchronously, up to 10^7 as a job).
+#: Largest sample count accepted (docs/api.md: up to 10^5 synchronously, up to 10^7 as a job).
 MAX_SAMPLES = 10**7
 
 
@@ -82,7 +82,7 @@ def synthesize_rule(
     block: int = BLOCK,
     workers: int | None = None,
 ) -> SynthesisResult:
-    """Fit F = C prod t_k^e_k to the exact model over ``ranges`` of ``base`` (THEORY section 10).
+    """Fit F = C prod t_k^e_k to the exact model over ``ranges`` of ``base`` (docs/theory.md §10).
 
     ln F = ln C + sum_k e_k ln t_k by least squares (numpy.linalg.lstsq on the QR factor of
     [1, ln t_1 .. ln t_K]); r^2 = 1 - SSE / SST of ln F; e = 100 (F_rule / F_exact - 1) [%];

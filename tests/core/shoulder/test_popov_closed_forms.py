@@ -1,7 +1,7 @@
 """The 1D energy (Popov) estimate and the RK4 clock, checked against closed forms (issue 18).
 
-Effective masses are evaluated here from THEORY-shoulder section 7 and the geometry description
-of THEORY section 7 (plate normal, floe placed touching at its top rim, ship and floe masses and
+Effective masses are evaluated here from docs/theory-shoulder.md §7 and the geometry description
+of docs/theory.md §7 (plate normal, floe placed touching at its top rim, ship and floe masses and
 inertias of eqs 71-74, 83-84), typed with plain numpy; tolerance 1e-9 relative.
 """
 
@@ -52,7 +52,7 @@ def hand_effective_masses(L, a_deg, b_deg, h, R, cb=0.8):
 @pytest.mark.parametrize("L, a, b, h, R, v", [(100, 40, 75, 3, 50, 5), (150, 30, 55, 10, 100, 5),
                                              (75, 20, 30, 1, 10, 2), (200, 60, 80, 0.5, 400, 8)])
 def test_popov_effective_masses_and_energy_equal_hand_evaluation(L, a, b, h, R, v):
-    """THEORY-shoulder 7: 1/M_ship = l^2/(m Cx) + m_^2/(m Cy) + n_^2/(m Cz) + sum lambda^2/(I CI);
+    """docs/theory-shoulder.md §7: 1/M_ship = l^2/(m Cx) + m_^2/(m Cy) + n_^2/(m Cz) + sum lambda^2/(I CI);
     1/M_ice = (n.e_u)^2/(m_ice Cm_u) + n_z^2/(m_ice Cm_w) + lambda_Phi^2/I_Phi; M_e = 1/(sum);
     E = 1/2 M_e v_n^2, v_n = v0 sin a cos b_n. Each at 1e-9 (ship and ice terms separately, so a
     wrong ice term cannot hide behind the much smaller ship inverse mass)."""

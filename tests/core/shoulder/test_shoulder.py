@@ -1,6 +1,6 @@
 """Tests of the 3D shoulder-impact (Sii) model and the 1D energy (Popov) estimate.
 
-TP 12734E section 4, THEORY.md section 7, THEORY-shoulder.md. Run with ``pytest -s`` to see
+TP 12734E section 4, docs/theory.md §7, docs/theory-shoulder.md. Run with ``pytest -s`` to see
 the Table-6 comparison table.
 """
 
@@ -87,7 +87,7 @@ def test_table6_seventeen_runs_median_and_factor_two(table6):
     [0.8, 1.25] and every run within a factor of 2 (0.5 <= ratio <= 2). No per-run tuning."""
     cases, results = table6
     text, ratios = _table(cases, results)
-    print("\nTP 12734E Table 6 vs model (defaults of THEORY section 7)\n" + text)
+    print("\nTP 12734E Table 6 vs model (defaults of docs/theory.md §7)\n" + text)
     med = float(np.median(ratios))
     assert 0.8 <= med <= 1.25, "median out of [0.8, 1.25]\n" + text
     assert all(0.5 <= q <= 2.0 for q in ratios), "a run is outside a factor of 2\n" + text
@@ -101,7 +101,7 @@ def test_table6_hull_reproduces_appendix_c_displacements():
 
 
 def test_hydrostatics_of_the_100m_ship_match_theory_values():
-    """THEORY-shoulder 2, L = 100 m: m 5467 t, KB 2.63 m, KG 3.81 m, GM_T 1.23 m, GM_L 134 m,
+    """docs/theory-shoulder.md §2, L = 100 m: m 5467 t, KB 2.63 m, KG 3.81 m, GM_T 1.23 m, GM_L 134 m,
     K_z 11.6 MN/m, K_phi 65.7 MNm/rad, K_theta 7.21 GNm/rad, roll period 6.6 s (to 1 %)."""
     sd = ship_derived(100, 100 / 7.5, 5, 0.8, rho_w=RHO_W, g=9.81)
     roll_t = 2 * math.pi * math.sqrt(sd.i_roll_kg_m2 * 1.2 / sd.k_roll_n_m_rad)
@@ -229,8 +229,8 @@ def test_batch_and_single_runs_give_identical_results():
 
 
 def test_options_run_and_move_fmax_the_expected_way():
-    """Every THEORY option runs; C1 = p_cr with C2 = 0 is the constant-pressure law exactly; the
-    plate cut at the shoulder lowers Fmax (THEORY: about 3x)."""
+    """Every docs/theory.md option runs; C1 = p_cr with C2 = 0 is the constant-pressure law exactly; the
+    plate cut at the shoulder lowers Fmax (docs/theory.md: about 3x)."""
     row = TABLE6[0]
     names = ["base", "horizontal", "onset", "literal", "angular", "c1c2_equiv", "aft_limit", "mu0.1", "tcap", "project", "y_frac0.5", "no_drag"]
     cases = [
@@ -354,7 +354,7 @@ def test_table6_hull_displacement_input_equals_block_coefficient_input():
 
 
 def test_table6_trends_of_figs_49_to_53(table6):
-    """Figs 49-53 directions (THEORY 8): Fmax rises with L (>= 100 m), alpha and speed; the
+    """Figs 49-53 directions (docs/theory.md 8): Fmax rises with L (>= 100 m), alpha and speed; the
     thickness effect is weak (runs 1, 9, 10 within 25 % of each other)."""
     _, results = table6
     f = {row[0]: r.fmax_n for row, r in zip(TABLE6, results)}
