@@ -68,4 +68,6 @@ class FloeSizeResult(Out):
     force_mn: list[float]
     exceedance_per_impact: list[float]
     exceedance_lifetime: list[float]
+    warnings: list[str] = Field(default_factory=list, description="results outside what the study's inputs can "
+                                "support, e.g. a design floe larger than any physical floe field")
     provenance: Provenance

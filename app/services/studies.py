@@ -17,6 +17,21 @@ def distribution(spec) -> FloeSizeDistribution:
     )
 
 
+#: a design floe beyond this diameter [m] is larger than the floe fields ships meet (vast floes are 2-10 km)
+LARGEST_FIELD_FLOE_M = 10_000.0
+
+
+def floe_size_warnings(req: FloeSizeRequest, design_diameter_m: float | None) -> list[str]:
+    """What an engineer must see about the floe-size study's answer (issue 14)."""
+    spec = req.distribution
+    if design_diameter_m is None or design_diameter_m <= LARGEST_FIELD_FLOE_M:
+        return []
+    cap = ("the distribution is not truncated: set max_diameter_m to the largest floe of the field"
+           if spec.max_diameter_m is None else f"the distribution is truncated only at {spec.max_diameter_m:g} m")
+    return [f"the design floe is {design_diameter_m / 1000:.3g} km across, larger than the floe fields ships meet "
+            f"(vast floes are 2-10 km); {cap}, or take the infinite-ice force"]
+
+
 def floe_size(req: FloeSizeRequest) -> dict:
     """The result dict of ``POST /api/v1/headon/floe-size`` (held to the synchronous work budget)."""
     from app.services.budget import check_floe_size
@@ -35,5 +50,6 @@ def floe_size(req: FloeSizeRequest) -> dict:
         "cumulative_probability": np.asarray(r.cdf[::step]).tolist(),
         "force_mn": (r.force_n[::step] / MN).tolist(), "exceedance_per_impact": r.exceedance_per_impact[::step].tolist(),
         "exceedance_lifetime": r.exceedance_lifetime[::step].tolist(),
+        "warnings": floe_size_warnings(req, r.design_diameter_m),
         "provenance": provenance(req, "finite-floe analytical solution over a floe-size distribution (quadrature)"),
     })

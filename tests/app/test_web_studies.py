@@ -187,3 +187,21 @@ def test_any_study_entry_gives_a_page_never_500(field, text, kind, param):
     r = client.get(path + "?" + urlencode(base | {field: text}))
     assert r.status_code in (200, 422), (field, text, r.status_code)
     assert r.headers["content-type"].startswith("text/html")
+
+
+def test_floe_size_design_floe_larger_than_any_field_is_warned():
+    """Issue 14: an untruncated power law (exponent 1.1) over 10^6 impacts puts the design floe at tens
+    of km, beyond any physical floe field: the JSON warns and names max_diameter_m; truncated at 5 km,
+    no warning (the design floe is then at most 5 km)."""
+    from app.schemas.studies import FLOE_SIZE_EXAMPLE
+
+    body = {**FLOE_SIZE_EXAMPLE, "impacts": 10**6, "exceedance_probability": 0.01,
+            "distribution": {"kind": "power_law", "min_diameter_m": 10, "exponent": 1.1}}
+    r = client.post("/api/v1/headon/floe-size", json=body)
+    assert r.status_code == 200, r.text
+    out = r.json()
+    assert out["design_diameter_m"] > 10_000
+    assert len(out["warnings"]) == 1 and "max_diameter_m" in out["warnings"][0]
+    body["distribution"] = {**body["distribution"], "max_diameter_m": 5000}
+    out = client.post("/api/v1/headon/floe-size", json=body).json()
+    assert out["design_diameter_m"] <= 5000 and out["warnings"] == []
