@@ -43,6 +43,21 @@ class FormField(typing.NamedTuple):
     optional: bool
 
 
+_UNIT_SUFFIXES = {"_m": "m", "_m_s": "m/s", "_deg": "deg", "_kpa": "kPa", "_mpa": "MPa", "_kg_m3": "kg/m³", "_s": "s",
+                  "_t": "t", "_kn": "kn", "_mn": "MN", "_hz": "Hz"}
+
+
+def engineering_label(name: str, description: str | None) -> str:
+    """The form label of an API field: its description's words (capitalised) with the unit of the
+    field's name in brackets, e.g. ``floe_radius_m`` -> "Floe radius R [m]" (issue 14: no raw API names)."""
+    unit = next((u for suffix, u in sorted(_UNIT_SUFFIXES.items(), key=lambda kv: -len(kv[0])) if name.endswith(suffix)), None)
+    text = (description or name.replace("_", " ")).split(";")[0].split(" (")[0].strip()
+    text = text.removeprefix("deprecated: ").strip()
+    if unit and "[" not in text:
+        text = f"{text} [{unit}]"
+    return text[:1].upper() + text[1:]
+
+
 def _fields(model: type[BaseModel], prefix: str = "") -> list[tuple[str, list[FormField]]]:
     groups: list[tuple[str, list[FormField]]] = []
     top: list[FormField] = []
@@ -62,7 +77,8 @@ def _fields(model: type[BaseModel], prefix: str = "") -> list[tuple[str, list[Fo
             kind, choices = "int", ()
         else:
             kind, choices = "number", ()
-        top.append(FormField(prefix + name, name, kind, choices, f.description or "", optional or not f.is_required()))
+        top.append(FormField(prefix + name, engineering_label(name, f.description), kind, choices, f.description or "",
+                             optional or not f.is_required()))
     return ([(prefix.rstrip(".") or "case", top)] if top else []) + groups
 
 

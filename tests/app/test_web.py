@@ -545,3 +545,14 @@ def test_shoulder_job_page_shows_ur_i2_glancing_force(tmp_path, monkeypatch):
             assert "<script>alert" not in bad and "unknown Polar Class" in bad
     finally:
         get_settings.cache_clear()
+
+
+def test_shoulder_form_labels_are_engineering_labels_with_units():
+    """Issue 14: the shoulder form shows 'Floe thickness h [m]', not the API name thickness_m."""
+    from app.web.jobs import engineering_label
+
+    html = client.get("/shoulder").text
+    assert ">Floe thickness h [m]</label>" in html and ">Length L [m]</label>" in html
+    assert ">thickness_m</label>" not in html and ">length_m</label>" not in html
+    assert engineering_label("density_kg_m3", "ice density [kg/m3]") == "Ice density [kg/m3]"
+    assert engineering_label("speed_kn", None) == "Speed kn [kn]"  # no description: the name's words and unit
