@@ -4,6 +4,8 @@ and the head-on answer cache. Tolerances: exact (status codes, locations, bytes)
 
 from __future__ import annotations
 
+import json
+import base64
 import re
 import time
 from contextlib import contextmanager
@@ -303,7 +305,12 @@ def test_html_job_pages_with_api_keys_use_a_signed_session_cookie_and_csrf(tmp_p
         r = c.post("/session", data={"api_key": "k1", "next": "https://evil.example/"}, follow_redirects=False)
         assert r.status_code == 303 and r.headers["location"] == "/shoulder"  # no open redirect
         cookie = r.headers["set-cookie"]
-        assert "HttpOnly" in cookie and "SameSite=strict" in cookie and "Max-Age=" in cookie and "k1" not in cookie
+        assert "HttpOnly" in cookie and "SameSite=strict" in cookie and "Max-Age=" in cookie
+        # the key itself is not in the cookie: its signed payload holds the owner's hash and the CSRF token only
+        # (a substring test on the whole cookie fails at random: base64 signatures contain "k1" now and then)
+        value = cookie.split(";")[0].split("=", 1)[1]
+        payload = json.loads(base64.urlsafe_b64decode(value.split(".")[0] + "=="))
+        assert set(payload) == {"owner", "csrf"} and payload["owner"].startswith("key:") and "k1" not in payload["owner"]
         token = re.search(r'name="csrf_token" value="([^"]+)"', c.get("/shoulder").text).group(1)
         form = {k: str(v) for k, v in _flatten({**SHOULDER_EXAMPLE, "simulation": {"duration_s": 1.0}}).items()}
         assert c.post("/shoulder/jobs", data=form, follow_redirects=False).status_code == 403
