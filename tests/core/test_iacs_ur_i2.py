@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from core.constants import KILOTONNE, MN, MPA
+from core.constants import KILOTONNE, MN
 from core.rules import iacs_ur_i2 as ur
 from core.rules.iacs_ur_i2 import (
     RULE_REVISION,
