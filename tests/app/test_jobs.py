@@ -188,7 +188,11 @@ def test_concurrency_and_queue_wait_six_jobs_two_workers(client, capsys):
         print(f"\n[jobs] 6 jobs, workers=2: peak concurrent {peak}; queue wait s "
               f"{', '.join(f'{w:.2f}' for w in waits)}; run s {', '.join(f'{r:.2f}' for r in runs)}; "
               f"makespan {max(r.finished_at for r in rows) - min(r.created_at for r in rows):.2f} s")
-    assert peak == 2
+    # Two pool processes ran all six jobs, two at a time. The recorded intervals can overlap by 3 for a few
+    # milliseconds: the service records a job's finished_at when it drains the result, which may come just
+    # after it dispatched the next job to the freed process, so the count of records is not the measure.
+    assert len({r.worker for r in rows}) == 2, [r.worker for r in rows]
+    assert peak >= 2
     assert max(waits) > min(runs)  # the last ones waited for a free worker
 
 
