@@ -6,6 +6,7 @@
     fmax shoulder case.json [--estimate]        (3D run locally, progress bar on stderr)
     fmax floe-size study.json
     fmax polar-class rules.json
+    fmax serve [--host H] [--port P] [--workers N]   (the service itself: app.serve)
     fmax synthesize case.json --range ice.kappa=0.1:1 --range speed_kn=2:10 [--samples 1e6] [--terms ...]
 
 Input is JSON or TOML (by extension, ``-`` reads JSON from stdin); output JSON (default) or CSV.
@@ -214,7 +215,12 @@ def main(argv: list[str] | None = None) -> int:
             p.add_argument("--target", choices=("fmax_normal_mn", "fmax_vertical_mn", "moment_peak_mnm"))
             p.add_argument("--sampling", choices=("sobol", "lhs", "random"))
             p.add_argument("--seed", type=int)
+    from app import serve
+
+    serve.add_arguments(sub.add_parser("serve", help="start the service (uvicorn, TCP_NODELAY with any number of workers)"))
     args = parser.parse_args(argv)
+    if args.command == "serve":
+        return serve.run_from_args(args)
     from app.errors import HANDLED
 
     try:

@@ -1,6 +1,7 @@
 """Throughput of the head-on endpoint against GET /healthz on the same server (issue 13).
 
-Starts the service with two uvicorn workers on 127.0.0.1 and runs Debian's ``hey`` (50 clients)
+Starts the service with two uvicorn workers on 127.0.0.1 (``fmax serve``, app/serve.py) and, as the
+baseline of the same run, plain ``uvicorn --workers 2`` (whose listener leaves Nagle on), and runs Debian's ``hey`` (50 clients)
 alternately on ``GET /healthz`` and ``POST /api/v1/headon`` (M.V. ARCTIC with its envelopes),
 ``--rounds`` times each, interleaved so both see the same machine load. Reports requests/s of
 each, their ratio (the target of issue 13: headon >= 0.5 x healthz), and the single-request p50
@@ -33,7 +34,9 @@ sys.path.insert(0, str(ROOT / "bench"))
 from load_test import free_port, parse_hey  # noqa: E402
 
 
-def single_p50_ms(port: int, method: str, path: str, body: bytes | None, n: int) -> float:
+def single_p50_ms(port: int, method: str, path: str, body: bytes | list[bytes] | None, n: int) -> float:
+    """Median latency of ``n`` sequential requests on one kept-alive connection (``body``: one body, or
+    one per request)."""
     import socket
 
     conn = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
@@ -41,9 +44,9 @@ def single_p50_ms(port: int, method: str, path: str, body: bytes | None, n: int)
     conn.sock.setsockopt(socket.IPPROTO_TCP, socket.TCP_NODELAY, 1)  # no 40 ms delayed-ACK stalls
     times = []
     headers = {"Content-Type": "application/json"} if body else {}
-    for _ in range(n):
+    for i in range(n):
         t0 = time.perf_counter()
-        conn.request(method, path, body=body, headers=headers)
+        conn.request(method, path, body=body[i] if isinstance(body, list) else body, headers=headers)
         r = conn.getresponse()
         r.read()
         times.append(time.perf_counter() - t0)
@@ -52,12 +55,35 @@ def single_p50_ms(port: int, method: str, path: str, body: bytes | None, n: int)
     return statistics.median(times) * 1e3
 
 
+def start_server(cmd: list[str], env: dict) -> subprocess.Popen:
+    return subprocess.Popen(cmd, cwd=ROOT, env=env, start_new_session=True)
+
+
+def wait_up(base: str) -> None:
+    for _ in range(600):
+        try:
+            urllib.request.urlopen(base + "/healthz", timeout=1)
+            return
+        except OSError:
+            time.sleep(0.1)
+    raise RuntimeError("the service did not start")
+
+
+def stop_server(server: subprocess.Popen) -> None:
+    os.killpg(server.pid, signal.SIGTERM)
+    try:
+        server.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        os.killpg(server.pid, signal.SIGKILL)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser()
     ap.add_argument("--seconds", type=int, default=10)
     ap.add_argument("--clients", type=int, default=50)
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--single", type=int, default=200, help="sequential requests for the single-request p50")
+    ap.add_argument("--no-baseline", action="store_true", help="skip the plain `uvicorn --workers 2` baseline server")
     args = ap.parse_args()
     hey = shutil.which("hey")
     if not hey:
@@ -65,65 +91,67 @@ def main() -> int:
         return 2
     from app.schemas.headon import ARCTIC_EXAMPLE
 
-    port = free_port()
     tmp = tempfile.mkdtemp(prefix="fmax-bench-api-")
     env = dict(os.environ, FMAX_DATA_DIR=tmp, FMAX_LOG_LEVEL="WARNING", PYTHONPATH=str(ROOT))
-    server = subprocess.Popen(
-        [sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1", "--port", str(port), "--workers", "2",
-         "--no-access-log", "--log-level", "warning"], cwd=ROOT, env=env, start_new_session=True)
-    base = f"http://127.0.0.1:{port}"
+    common = ["--workers", "2", "--no-access-log", "--log-level", "warning"]
+    servers = {"fmax serve": [sys.executable, "-m", "app.serve"]}
+    if not args.no_baseline:  # the baseline: plain uvicorn, whose multi-worker listener leaves Nagle on (app/serve.py)
+        servers["uvicorn (baseline)"] = [sys.executable, "-m", "uvicorn", "app.main:app"]
+    ports = {name: free_port() for name in servers}
+    procs = {name: start_server([*cmd, "--host", "127.0.0.1", "--port", str(ports[name]), *common], env)
+             for name, cmd in servers.items()}
+    body_path = Path(tmp) / "case.json"
+    body = json.dumps(ARCTIC_EXAMPLE).encode()
+    body_path.write_bytes(body)
     try:
-        for _ in range(300):
-            try:
-                urllib.request.urlopen(base + "/healthz", timeout=1)
-                break
-            except OSError:
-                time.sleep(0.1)
-        else:
-            raise RuntimeError("the service did not start")
-        body_path = Path(tmp) / "case.json"
-        body = json.dumps(ARCTIC_EXAMPLE).encode()
-        body_path.write_bytes(body)
-        for _ in range(20):  # warm both workers
-            urllib.request.urlopen(urllib.request.Request(base + "/api/v1/headon", data=body,
-                                                          headers={"Content-Type": "application/json"}), timeout=30).read()
-        targets = {
-            "GET /healthz": [hey, "-z", f"{args.seconds}s", "-c", str(args.clients), base + "/healthz"],
-            "POST /api/v1/headon": [hey, "-z", f"{args.seconds}s", "-c", str(args.clients), "-m", "POST",
-                                    "-T", "application/json", "-D", str(body_path), base + "/api/v1/headon"],
-        }
-        runs: dict[str, list[dict]] = {k: [] for k in targets}
-        for _ in range(args.rounds):
-            for name, cmd in targets.items():
+        for name, port in ports.items():
+            base = f"http://127.0.0.1:{port}"
+            wait_up(base)
+            for _ in range(20):  # warm both workers
+                urllib.request.urlopen(urllib.request.Request(base + "/api/v1/headon", data=body,
+                                                              headers={"Content-Type": "application/json"}), timeout=30).read()
+        targets = {}
+        for name, port in ports.items():
+            base = f"http://127.0.0.1:{port}"
+            targets[(name, "GET /healthz")] = [hey, "-z", f"{args.seconds}s", "-c", str(args.clients), base + "/healthz"]
+            targets[(name, "POST /api/v1/headon")] = [
+                hey, "-z", f"{args.seconds}s", "-c", str(args.clients), "-m", "POST", "-T", "application/json",
+                "-D", str(body_path), base + "/api/v1/headon"]
+        runs: dict[tuple, list[dict]] = {k: [] for k in targets}
+        for _ in range(args.rounds):  # interleaved: every target sees the same machine load
+            for key, cmd in targets.items():
                 out = subprocess.run(cmd, capture_output=True, text=True, timeout=args.seconds + 60).stdout
-                runs[name].append(parse_hey(out))
-        p50 = {"GET /healthz": single_p50_ms(port, "GET", "/healthz", None, args.single),
-               "POST /api/v1/headon": single_p50_ms(port, "POST", "/api/v1/headon", body, args.single)}
-        # a cache miss every time: a distinct case per request (speed_kn varies)
-        miss = []
-        for i in range(args.single // 4):
-            b = json.dumps({**ARCTIC_EXAMPLE, "speed_kn": 2.0 + i * 1e-3}).encode()
-            miss.append(single_p50_ms(port, "POST", "/api/v1/headon", b, 1))
-        p50_miss = statistics.median(miss)
+                runs[key].append(parse_hey(out))
+        p50 = {}
+        for name, port in ports.items():
+            p50[(name, "GET /healthz")] = single_p50_ms(port, "GET", "/healthz", None, args.single)
+            p50[(name, "POST /api/v1/headon")] = single_p50_ms(port, "POST", "/api/v1/headon", body, args.single)
+        # a cache miss every time: a distinct case per request (speed_kn varies), on a kept-alive connection
+        miss_port = ports["fmax serve"]
+        miss_bodies = [json.dumps({**ARCTIC_EXAMPLE, "speed_kn": 2.0 + i * 1e-3}).encode() for i in range(args.single // 2)]
+        p50_miss = single_p50_ms(miss_port, "POST", "/api/v1/headon", miss_bodies, len(miss_bodies))
         print(f"{args.clients} clients, {args.rounds} interleaved rounds x {args.seconds} s per target, "
-              f"2 uvicorn workers on 127.0.0.1 (load average {os.getloadavg()[0]:.1f} at the end)")
+              f"2 uvicorn workers per server on 127.0.0.1 (load average {os.getloadavg()[0]:.1f} at the end)")
         rps = {}
-        for name, rs in runs.items():
-            rps[name] = statistics.median(r["requests_per_s"] for r in rs)
+        for key, rs in runs.items():
+            rps[key] = statistics.median(r["requests_per_s"] for r in rs)
             errors = sum(r["errors"] for r in rs)
-            print(f"{name:22s} {rps[name]:8.1f} req/s (median of {[round(r['requests_per_s'], 1) for r in rs]})  "
+            print(f"{key[0]:20s} {key[1]:22s} {rps[key]:8.1f} req/s (median of {[round(r['requests_per_s'], 1) for r in rs]})  "
                   f"p50 under load {statistics.median(r['p50_ms'] for r in rs):7.1f} ms  single-request p50 "
-                  f"{p50[name]:6.2f} ms  errors {errors}")
-        print(f"POST /api/v1/headon, a new case every request (no cache hit): single-request p50 {p50_miss:6.2f} ms")
-        ratio = rps["POST /api/v1/headon"] / rps["GET /healthz"]
-        print(f"headon / healthz throughput ratio: {ratio:.3f} (target >= 0.5)")
+                  f"{p50[key]:6.2f} ms  errors {errors}")
+        print(f"fmax serve           POST /api/v1/headon, a new case every request (no cache hit): "
+              f"single-request p50 {p50_miss:6.2f} ms")
+        for name in ports:
+            ratio = rps[(name, "POST /api/v1/headon")] / rps[(name, "GET /healthz")]
+            print(f"{name:20s} headon / healthz throughput ratio: {ratio:.3f} (target >= 0.5)")
+        if "uvicorn (baseline)" in ports:
+            for target in ("GET /healthz", "POST /api/v1/headon"):
+                print(f"{target:22s} fmax serve / uvicorn baseline: {rps[('fmax serve', target)] / rps[('uvicorn (baseline)', target)]:.2f}x "
+                      "req/s")
         return 0 if all(r["errors"] == 0 for rs in runs.values() for r in rs) else 1
     finally:
-        os.killpg(server.pid, signal.SIGTERM)
-        try:
-            server.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            os.killpg(server.pid, signal.SIGKILL)
+        for proc in procs.values():
+            stop_server(proc)
         shutil.rmtree(tmp, ignore_errors=True)
 
 

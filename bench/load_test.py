@@ -78,7 +78,7 @@ def main() -> int:
     tmp = tempfile.mkdtemp(prefix="fmax-load-")
     env = dict(os.environ, FMAX_DATA_DIR=tmp, FMAX_LOG_LEVEL="WARNING")
     server = subprocess.Popen(
-        [sys.executable, "-m", "uvicorn", "app.main:app", "--host", "127.0.0.1", "--port", str(port), "--workers", "2",
+        [sys.executable, "-m", "app.serve", "--host", "127.0.0.1", "--port", str(port), "--workers", "2",
          "--no-access-log", "--log-level", "warning"],
         cwd=ROOT, env=env, start_new_session=True)
     base = f"http://127.0.0.1:{port}"

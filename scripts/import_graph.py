@@ -30,7 +30,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("app services", ("app.services", "app.jobs")),
     ("app request dependencies", ("app.deps",)),
     ("app adapters", ("app.api", "app.web", "app.docs")),
-    ("app command line", ("app.cli",)),
+    ("app command line", ("app.cli", "app.serve")),
     ("app composition", ("app.main",)),
 )
 #: the REST routers are leaves: only the composition root mounts them (pages and CLI use services)

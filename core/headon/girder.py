@@ -176,23 +176,36 @@ class GirderEnvelope:
     x_over_l_of_peak_moment: float
 
 
+#: Time points per block of :func:`envelope` (a block of Q and M at 201 stations stays in cache).
+ENVELOPE_BLOCK = 64
+
+
 def envelope(amps: GirderAmplitudes, omega_j: np.ndarray, t_s: np.ndarray) -> GirderEnvelope:
-    """Shear [N] and moment [N m] envelopes (eqs 43-49) over the times ``t_s`` [s] (the contact period on a fine grid)."""
-    basis = np.sin(np.outer(t_s, omega_j))  # (m, J)
-    q = basis @ amps.shear
-    mo = basis @ amps.moment
-    q_abs = np.abs(q)
-    m_abs = np.abs(mo)
-    k = int(np.argmax(m_abs.max(axis=0)))
+    """Shear [N] and moment [N m] envelopes (eqs 43-49) over the times ``t_s`` [s] (the contact period on a fine grid).
+
+    Q(t_k, x') = sum_j Q_j(x') sin(omega_j t_k) and likewise M, for Q and M at once; the running max
+    and min over blocks of times give the envelopes, and |Q|max = max(Q_max, -Q_min) the peaks and
+    the stern residuals, so no (times x stations) array is kept.
+    """
+    amps_qm = np.concatenate([amps.shear, amps.moment], axis=1)  # (J, 2n)
+    n = amps.shear.shape[1]
+    hi = np.full(2 * n, -np.inf)
+    lo = np.full(2 * n, np.inf)
+    for k0 in range(0, len(t_s), ENVELOPE_BLOCK):
+        block = np.sin(np.outer(t_s[k0:k0 + ENVELOPE_BLOCK], omega_j)) @ amps_qm  # (m, 2n)
+        np.maximum(hi, block.max(axis=0), out=hi)
+        np.minimum(lo, block.min(axis=0), out=lo)
+    amax = np.maximum(hi, -lo)  # max over time of |Q|, |M| per station
+    q_abs, m_abs = amax[:n], amax[n:]
     return GirderEnvelope(
         x_over_l=amps.x_over_l,
-        shear_max=q.max(axis=0), shear_min=q.min(axis=0),
-        moment_max=mo.max(axis=0), moment_min=mo.min(axis=0),
-        stern_shear_residual_n=float(q_abs[:, 0].max()),
-        stern_moment_residual_nm=float(m_abs[:, 0].max()),
+        shear_max=hi[:n], shear_min=lo[:n],
+        moment_max=hi[n:], moment_min=lo[n:],
+        stern_shear_residual_n=float(q_abs[0]),
+        stern_moment_residual_nm=float(m_abs[0]),
         peak_shear_n=float(q_abs.max()),
         peak_moment_nm=float(m_abs.max()),
-        x_over_l_of_peak_moment=float(amps.x_over_l[k]),
+        x_over_l_of_peak_moment=float(amps.x_over_l[int(np.argmax(m_abs))]),
     )
 
 

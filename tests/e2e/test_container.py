@@ -73,7 +73,7 @@ def test_dockerfile_is_multi_stage_and_installs_only_the_wheel():
     (pip,) = [a for op, a in runtime if op == "RUN" and a.startswith("pip install")]
     assert " -c " in pip and ".whl" in pip
     cmd = json.loads([a for op, a in runtime if op == "CMD"][-1])
-    assert cmd[:2] == ["uvicorn", "app.main:app"] and "--app-dir" not in cmd
+    assert cmd[:2] == ["fmax", "serve"] and "--app-dir" not in cmd  # app.serve: the installed console script
 
 
 @pytest.mark.e2e
@@ -127,9 +127,9 @@ def test_dockerfile_steps_work_daemonless(tmp_path):
         elif op == "RUN" and args.startswith("pip "):
             run_pip(None, args, py)
     cmd = json.loads([a for op, a in runtime["steps"] if op == "CMD"][-1])
-    assert cmd[0] == "uvicorn"
+    assert cmd[0] == "fmax"
     port = _free_port()
-    cmd = [str(venv / "bin" / "uvicorn"), *cmd[1:]]
+    cmd = [str(venv / "bin" / "fmax"), *cmd[1:]]
     cmd[cmd.index("--port") + 1] = str(port)
     cmd[cmd.index("--host") + 1] = "127.0.0.1"
     empty = tmp_path / "empty"

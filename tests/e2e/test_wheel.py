@@ -75,7 +75,7 @@ def installed(tmp_path_factory):
     py = venv / "bin" / "python"
     subprocess.run([str(py), *pip, "install", "-c", str(ROOT / "constraints.txt"), str(wheel)],
                    cwd=tmp, env=env, check=True, timeout=1200)
-    return py, venv / "bin" / "uvicorn"
+    return py, venv / "bin" / "fmax"
 
 
 def _clean_env(tmp: Path) -> dict[str, str]:
@@ -100,11 +100,11 @@ def test_the_wheel_carries_templates_and_static_files(installed, tmp_path):
 
 
 def test_installed_service_serves_every_page_and_asset(installed, tmp_path):
-    _, uvicorn = installed
+    _, fmax = installed
     empty = tmp_path / "empty"
     empty.mkdir()
     port = _free_port()
-    proc = subprocess.Popen([str(uvicorn), "app.main:app", "--host", "127.0.0.1", "--port", str(port)], cwd=empty,
+    proc = subprocess.Popen([str(fmax), "serve", "--host", "127.0.0.1", "--port", str(port), "--workers", "2"], cwd=empty,
                             env=_clean_env(tmp_path), start_new_session=True,
                             stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
     base = f"http://127.0.0.1:{port}"
