@@ -31,7 +31,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "bench"))
 
-from load_test import free_port, parse_hey  # noqa: E402
+from load_test import children, free_port, parse_hey  # noqa: E402
 
 
 def single_p50_ms(port: int, method: str, path: str, body: bytes | list[bytes] | None, n: int) -> float:
@@ -53,6 +53,26 @@ def single_p50_ms(port: int, method: str, path: str, body: bytes | list[bytes] |
         assert r.status == 200, r.status
     conn.close()
     return statistics.median(times) * 1e3
+
+
+def tree_cpu_s(pid: int) -> float:
+    """User + system CPU seconds of a server's worker processes (the supervisor's children)."""
+    total = 0.0
+    for child in children(pid):
+        try:
+            fields = Path(f"/proc/{child}/stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        total += (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    return total
+
+
+def cpu_ms_per_request(server_pid: int, port: int, method: str, path: str, bodies: list[bytes | None]) -> float:
+    """Server CPU per request [ms] over sequential requests (one per body): independent of how busy
+    the machine is, unlike req/s."""
+    t0 = tree_cpu_s(server_pid)
+    single_p50_ms(port, method, path, bodies, len(bodies))
+    return (tree_cpu_s(server_pid) - t0) / len(bodies) * 1e3
 
 
 def start_server(cmd: list[str], env: dict) -> subprocess.Popen:
@@ -130,6 +150,12 @@ def main() -> int:
         miss_port = ports["fmax serve"]
         miss_bodies = [json.dumps({**ARCTIC_EXAMPLE, "speed_kn": 2.0 + i * 1e-3}).encode() for i in range(args.single // 2)]
         p50_miss = single_p50_ms(miss_port, "POST", "/api/v1/headon", miss_bodies, len(miss_bodies))
+        pid = procs["fmax serve"].pid
+        cpu = {"GET /healthz": cpu_ms_per_request(pid, miss_port, "GET", "/healthz", [None] * 1000),
+               "POST /api/v1/headon (cache hit)": cpu_ms_per_request(pid, miss_port, "POST", "/api/v1/headon", [body] * 1000),
+               "POST /api/v1/headon (new case)": cpu_ms_per_request(
+                   pid, miss_port, "POST", "/api/v1/headon",
+                   [json.dumps({**ARCTIC_EXAMPLE, "speed_kn": 11.0 + i * 1e-3}).encode() for i in range(200)])}
         print(f"{args.clients} clients, {args.rounds} interleaved rounds x {args.seconds} s per target, "
               f"2 uvicorn workers per server on 127.0.0.1 (load average {os.getloadavg()[0]:.1f} at the end)")
         rps = {}
@@ -144,6 +170,9 @@ def main() -> int:
         for name in ports:
             ratio = rps[(name, "POST /api/v1/headon")] / rps[(name, "GET /healthz")]
             print(f"{name:20s} headon / healthz throughput ratio: {ratio:.3f} (target >= 0.5)")
+        for name, ms in cpu.items():
+            print(f"fmax serve           server CPU per request {name:32s} {ms:7.3f} ms  "
+                  f"(healthz / this: {cpu['GET /healthz'] / ms:.3f})")
         if "uvicorn (baseline)" in ports:
             for target in ("GET /healthz", "POST /api/v1/headon"):
                 print(f"{target:22s} fmax serve / uvicorn baseline: {rps[('fmax serve', target)] / rps[('uvicorn (baseline)', target)]:.2f}x "
