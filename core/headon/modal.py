@@ -229,7 +229,7 @@ _GRID_MAX_POINTS = 200_001
 
 def _force_grid(b, w, dt):
     """F_n on the uniform grid t_k = k dt per case, up to the first k >= 1 with F_n <= 0 in every case:
-    (n, m) with column k = F_n(t_k) [N].
+    (rows, k_end), rows (m, n) with row k = F_n(t_k) [N], k_end (n,) the first k >= 1 with F_n(t_k) <= 0.
 
     Each term u_jk = b_j sin(k theta_j), theta_j = omega_j dt, follows Reinsch's form of the
     Chebyshev recurrence, u_j,k+1 = u_jk + d_jk, d_j,k+1 = d_jk - 4 sin^2(theta_j / 2) u_j,k+1
@@ -248,6 +248,7 @@ def _force_grid(b, w, dt):
     rows = np.zeros((cap, n))
     k = 0
     alive = np.ones(n, dtype=bool)
+    k_end = np.zeros(n, dtype=np.intp)
     tmp = np.empty_like(theta)
     while alive.any():
         stop = k + _GRID_CHECK
@@ -269,8 +270,11 @@ def _force_grid(b, w, dt):
             np.add(u[0], u[1], out=row) if n_roots > 1 else np.copyto(row, u[0])
             for r in range(2, n_roots):
                 row += u[r]
-        alive &= ~(rows[block_start:k + 1] <= 0.0).any(axis=0)
-    return np.ascontiguousarray(rows[:k + 1].T)
+        neg = rows[block_start:k + 1] <= 0.0
+        ended = alive & neg.any(axis=0)
+        k_end[ended] = block_start + neg[:, ended].argmax(axis=0)
+        alive &= ~ended
+    return rows[:k + 1], k_end
 
 
 def _series(b, w, t, derivative: int = 0):
@@ -292,27 +296,38 @@ def _series(b, w, t, derivative: int = 0):
 
 def _end_of_contact(b, w, lo, hi, x0, max_iter: int = 60):
     """The zero of F_n in [lo, hi] (F_n(lo) > 0 >= F_n(hi)) by safeguarded Newton, started at x0 in [lo, hi];
-    each case leaves as soon as its step is <= 1e-14 t. b, w: (n, J) [N, rad/s]; lo, hi, x0: (n,) [s]."""
+    b, w: (n, J) [N, rad/s]; lo, hi, x0: (n,) [s].
+
+    A case leaves when its step h is <= 1e-14 t, or when the Newton step it just took already lands
+    within that tolerance: Newton's error after a step is e' ~ |F''/(2 F')| h^2 (F'' from the same sines,
+    no extra evaluation), so a step with |F''/(2 F')| h^2 <= 1e-15 t is the last one needed.
+    """
     out = x0.copy()
     idx = np.arange(b.shape[0])
     x = x0.copy()
     bt, wt = b.T, w.T  # (J, m) rows
     bwt = bt * wt
+    bwwt = bwt * wt
     for _ in range(max_iter):
         fx = np.zeros_like(x)
         dfx = np.zeros_like(x)
-        for bj, wj, bwj in zip(bt, wt, bwt):
+        d2fx = np.zeros_like(x)
+        for bj, wj, bwj, bwwj in zip(bt, wt, bwt, bwwt):
             arg = wj * x
-            fx += bj * np.sin(arg)
+            sn = np.sin(arg)
+            fx += bj * sn
             dfx += bwj * np.cos(arg)
+            d2fx -= bwwj * sn
         pos = fx > 0
         lo = np.where(pos, x, lo)
         hi = np.where(pos, hi, x)
         with np.errstate(divide="ignore", invalid="ignore"):
-            x_new = x - fx / dfx
-        bad = ~np.isfinite(x_new) | (x_new < lo) | (x_new > hi)
+            step = fx / dfx
+            x_new = x - step
+            bad = ~np.isfinite(x_new) | (x_new < lo) | (x_new > hi)
+            landed = ~bad & (np.abs(d2fx / dfx) * step * step <= 2e-15 * x)
         x_new = np.where(bad, 0.5 * (lo + hi), x_new)
-        done = np.abs(x_new - x) <= 1e-14 * x
+        done = (np.abs(x_new - x) <= 1e-14 * x) | landed
         x = x_new
         n_done = np.count_nonzero(done)
         if n_done == x.size:
@@ -321,30 +336,41 @@ def _end_of_contact(b, w, lo, hi, x0, max_iter: int = 60):
             out[idx[done]] = x[done]
             keep = ~done
             idx, x, lo, hi = idx[keep], x[keep], lo[keep], hi[keep]
-            bt, wt, bwt = bt[:, keep], wt[:, keep], bwt[:, keep]
+            bt, wt, bwt, bwwt = bt[:, keep], wt[:, keep], bwt[:, keep], bwwt[:, keep]
     out[idx] = x
     return out
 
 
 def _refine_maxima(b, w, tc, t_lo, t_hi, max_iter: int = 30):
-    """Newton on dF_n/dt = 0 from each candidate tc, clipped to [t_lo, t_hi] (flat arrays (m,), b, w (m, J));
-    each leaves as soon as its step is <= 1e-13 (1 + |t|) [s]. Returns the refined times."""
+    """Newton on dF_n/dt = 0 from each candidate tc, clipped to [t_lo, t_hi] (flat arrays (m,), b, w (m, J))
+    [s]. Returns the refined times.
+
+    A candidate leaves when its step h is <= 1e-13 (1 + |t|), or when the unclipped Newton step it just
+    took already lands within that tolerance: the error after it is ~ |F'''/(2 F'')| h^2 (F''' from the
+    same cosines), so |F'''/(2 F'')| h^2 <= 1e-14 (1 + |t|) needs no further evaluation.
+    """
     out = tc.copy()
     idx = np.arange(tc.size)
     bwt = (b * w).T
     wt = w.T
     bwwt = bwt * wt
+    bwwwt = bwwt * wt
     for _ in range(max_iter):
         d1 = np.zeros_like(tc)
         d2 = np.zeros_like(tc)
-        for wj, bwj, bwwj in zip(wt, bwt, bwwt):
+        d3 = np.zeros_like(tc)
+        for wj, bwj, bwwj, bwwwj in zip(wt, bwt, bwwt, bwwwt):
             arg = wj * tc
-            d1 += bwj * np.cos(arg)
+            cs = np.cos(arg)
+            d1 += bwj * cs
             d2 -= bwwj * np.sin(arg)
+            d3 -= bwwwj * cs
         with np.errstate(divide="ignore", invalid="ignore"):
             step = np.where(d2 < 0, d1 / d2, 0.0)
-        t_new = np.clip(tc - step, t_lo, t_hi)
-        done = np.abs(t_new - tc) <= 1e-13 * (1.0 + np.abs(tc))
+            t_free = tc - step
+            t_new = np.clip(t_free, t_lo, t_hi)
+            landed = (d2 < 0) & (t_new == t_free) & (np.abs(d3 / d2) * step * step <= 2e-14 * (1.0 + np.abs(tc)))
+        done = (np.abs(t_new - tc) <= 1e-13 * (1.0 + np.abs(tc))) | landed
         tc = t_new
         n_done = np.count_nonzero(done)
         if n_done == tc.size:
@@ -353,7 +379,7 @@ def _refine_maxima(b, w, tc, t_lo, t_hi, max_iter: int = 30):
             out[idx[done]] = tc[done]
             keep = ~done
             idx, tc, t_lo, t_hi = idx[keep], tc[keep], t_lo[keep], t_hi[keep]
-            wt, bwt, bwwt = wt[:, keep], bwt[:, keep], bwwt[:, keep]
+            wt, bwt, bwwt, bwwwt = wt[:, keep], bwt[:, keep], bwwt[:, keep], bwwwt[:, keep]
     out[idx] = tc
     return out
 
@@ -362,30 +388,31 @@ def _peak_chunk(b, w, ppp, candidates):
     n = b.shape[0]
     w_max = w.max(axis=1)
     dt = (2.0 * np.pi / w_max) / ppp
-    f = _force_grid(b, w, dt)  # (n, m): columns are grid times
-    k_end = (f[:, 1:] <= 0.0).argmax(axis=1) + 1  # every case has one (_force_grid ran until then)
+    g, k_end = _force_grid(b, w, dt)  # (m, n): rows are grid times; k_end: first k >= 1 with F_n <= 0
     # end of contact: safeguarded Newton between grid points k_end-1 (F > 0) and k_end (F <= 0), from
     # the chord's zero (error O(dt^2) instead of O(dt): two to three fewer iterations)
-    rows = np.arange(n)
-    f_pos, f_neg = f[rows, k_end - 1], f[rows, k_end]
+    cols = np.arange(n)
+    f_pos, f_neg = g[k_end - 1, cols], g[k_end, cols]
     end = _end_of_contact(b, w, dt * (k_end - 1), dt * k_end, dt * (k_end - f_neg / (f_neg - f_pos)))
-    # candidate maxima: the ``candidates`` largest grid-local maxima inside the contact (one per hump)
-    m = f.shape[1]
-    local = np.zeros(f.shape, dtype=bool)
-    local[:, 1:-1] = (f[:, 1:-1] >= f[:, :-2]) & (f[:, 1:-1] >= f[:, 2:])
-    local &= np.arange(m)[None, :] < k_end[:, None]
-    ci, ki = np.nonzero(local)  # by case, then time
-    vals = f[ci, ki]
-    order = np.lexsort((-vals, ci))  # by case, then descending value; equal values: earlier time first
-    ci, ki, vals = ci[order], ki[order], vals[order]
-    first = np.searchsorted(ci, np.arange(n))  # position of each case's best candidate
-    has = first < ci.size
-    has[has] = ci[first[has]] == np.arange(n)[has]
-    rank = np.arange(ci.size) - first[ci]
-    # a candidate that cannot beat the best grid value after refinement is not refined (docstring)
+    # candidate maxima: grid-local maxima inside the contact, at most ``candidates`` per case (the
+    # largest; equal values: the earlier first), and only those that can beat the best grid value after
+    # refinement (docstring). The best grid value on 1..k_end-1 is itself a local maximum (F > 0 there,
+    # F(t_k_end) <= 0), so it is the largest local maximum; cases with k_end = 1 have none.
+    m = g.shape[0]
+    inside = np.arange(1, m - 1)[:, None] < k_end[None, :]
+    mid = g[1:-1]
+    best = np.where(inside, mid, -np.inf).max(axis=0)
     rise = np.sum(np.abs(b) * w * w, axis=1) * dt * dt
-    live = (rank < candidates) & (vals + rise[ci] >= vals[first[ci]])
-    ci, ki = ci[live], ki[live]
+    local = inside & (mid >= g[:-2]) & (mid >= g[2:]) & (mid + rise >= best)
+    ki, ci = np.nonzero(local)
+    ki += 1
+    vals = g[ki, ci]
+    order = np.lexsort((ki, -vals, ci))  # by case, then descending value, then time
+    ci, ki = ci[order], ki[order]
+    first = np.searchsorted(ci, cols)
+    keep = np.arange(ci.size) - first[ci] < candidates
+    ci, ki = ci[keep], ki[keep]
+    has = k_end >= 2
     if not has.all():  # no interior grid maximum (contact within one step): refine from t = 0
         none = np.flatnonzero(~has)
         ci, ki = np.concatenate([ci, none]), np.concatenate([ki, np.zeros_like(none)])
@@ -394,7 +421,7 @@ def _peak_chunk(b, w, ppp, candidates):
     t_hi = np.minimum(tc + dt[ci], end[ci])
     # Newton starts at the vertex of the parabola through the three grid points (within half a step)
     km = np.maximum(ki, 1)
-    fm, f0, fp = f[ci, km - 1], f[ci, km], f[ci, km + 1]
+    fm, f0, fp = g[km - 1, ci], g[km, ci], g[km + 1, ci]
     curv = fm - 2.0 * f0 + fp
     with np.errstate(divide="ignore", invalid="ignore"):
         shift = np.where((ki > 0) & (curv < 0), 0.5 * (fm - fp) / curv, 0.0)
@@ -404,5 +431,5 @@ def _peak_chunk(b, w, ppp, candidates):
     fc = _series(bc, wc, tc, 0)
     # the largest refined candidate per case (ties: the first in the order above, as argmax would)
     order = np.lexsort((-fc, ci))
-    pick = order[np.searchsorted(ci[order], np.arange(n))]
+    pick = order[np.searchsorted(ci[order], cols)]
     return fc[pick], tc[pick], end
