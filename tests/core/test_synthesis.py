@@ -6,6 +6,8 @@ Each test names the case; tolerances are stated in the docstrings. Sample counts
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 from scipy.stats import qmc
@@ -280,12 +282,24 @@ def test_no_seed_draws_one_and_reports_it_so_the_run_can_be_repeated():
     assert a.error_percent == b.error_percent
 
 
-def test_two_process_pass_one_gives_the_serial_rule():
-    """Pass 1 in a pool of 2 spawned processes (4 blocks of 1024) gives the serial rule: exponents,
+def _pooled_rule(monkeypatch, base, **kw):
+    """synthesize_rule with workers=2 honoured at test sizes (the 2^17 floor lowered) and a lost helper
+    an error: the first two blocks always go to the helper, so this runs the pool for real."""
+    from core.studies.synthesis import parallel
+
+    monkeypatch.setattr(parallel, "PARALLEL_MIN_SAMPLES", 1)
+    assert parallel.resolve_workers(2, kw["samples"]) == 2
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", parallel.HelperLostWarning)
+        return synthesize_rule(base, EQ61_RANGES, workers=2, **kw)
+
+
+def test_two_process_pass_one_gives_the_serial_rule(monkeypatch):
+    """Pass 1 shared by the driver and a helper process (4 blocks of 1024) gives the serial rule: exponents,
     coefficient, r^2 and percentiles identical to 1e-12 (the same blocks are evaluated by the same code)."""
     kw = dict(terms=EQ61_TERMS, samples=4096, seed=4, block=1024)
     serial = synthesize_rule(arctic(), EQ61_RANGES, workers=1, **kw)
-    pooled = synthesize_rule(arctic(), EQ61_RANGES, workers=2, **kw)
+    pooled = _pooled_rule(monkeypatch, arctic(), **kw)
     assert np.allclose(pooled.exponents, serial.exponents, rtol=0, atol=1e-12)
     assert pooled.coefficient == pytest.approx(serial.coefficient, rel=1e-12)
     assert pooled.r2 == pytest.approx(serial.r2, abs=1e-12)
@@ -293,13 +307,33 @@ def test_two_process_pass_one_gives_the_serial_rule():
     assert pooled.refusals == serial.refusals and pooled.fitted == serial.fitted
 
 
-def test_workers_default_is_serial_below_two_blocks_and_refuses_zero():
-    """resolve_workers: serial unless asked; a pool only from 2^17 samples; workers = 0 is refused naming the field."""
-    from core.studies.synthesis import PARALLEL_MIN_SAMPLES, resolve_workers
+def test_workers_default_shares_pass_one_from_four_blocks_on_two_cores_and_refuses_zero(monkeypatch):
+    """resolve_workers: None gives min(2, usable cores) processes from 2^18 samples and 1 below; an explicit
+    count is honoured from 2^17 samples; workers = 0 is refused naming the field. Exact integers."""
+    from core.studies.synthesis import AUTO_MIN_SAMPLES, PARALLEL_MIN_SAMPLES, parallel, resolve_workers
 
-    assert resolve_workers(None, 10**7) == 1
+    assert AUTO_MIN_SAMPLES == 2**18 and PARALLEL_MIN_SAMPLES == 2**17
+    for cores, auto in ((1, 1), (2, 2), (8, 2)):
+        monkeypatch.setattr(parallel, "usable_cores", lambda c=cores: c)
+        assert resolve_workers(None, AUTO_MIN_SAMPLES) == auto
+        assert resolve_workers(None, 10**7) == auto
+        assert resolve_workers(None, AUTO_MIN_SAMPLES - 1) == 1
     assert resolve_workers(2, PARALLEL_MIN_SAMPLES - 1) == 1
     assert resolve_workers(2, PARALLEL_MIN_SAMPLES) == 2
     with pytest.raises(PhysicalInputError) as e:
         resolve_workers(0, 10)
     assert e.value.field == "workers"
+
+
+def test_pass_one_shared_with_a_spawned_helper_gives_the_serial_rule(monkeypatch):
+    """The spawn start method (used when the caller runs other threads, e.g. the service) gives the
+    serial rule too: exponents to 1e-12, percentiles identical (the same blocks, the same code)."""
+    from core.studies.synthesis import parallel
+
+    monkeypatch.setattr(parallel, "start_method", lambda: "spawn")
+    kw = dict(terms=EQ61_TERMS, samples=4096, seed=5, block=512)
+    serial = synthesize_rule(rigid_arctic(), EQ61_RANGES, workers=1, **kw)
+    pooled = _pooled_rule(monkeypatch, rigid_arctic(), **kw)
+    assert np.allclose(pooled.exponents, serial.exponents, rtol=0, atol=1e-12)
+    assert pooled.error_percent == serial.error_percent
+    assert pooled.fitted == serial.fitted

@@ -42,8 +42,8 @@ eq 13), ``floe_not_plate`` (D < 2 H, eqs 31-37), ``floe_edge_factor`` (G_i <= 0,
 
 Layout (one idea per module): ``sampling`` (ranges, unit-cube blocks, case_batch), ``exact`` (terms,
 the exact model per block, refusals), ``fit`` (error percentiles, the term-spread check),
-``formula`` (F_rule, its text, eq 61's coefficient and exponents), ``parallel`` (pass 1 in a pool
-of spawned processes, identical results), ``rule`` (synthesize_rule: the two passes). Import from
+``formula`` (F_rule, its text, eq 61's coefficient and exponents), ``parallel`` (pass 1 shared
+with helper processes, identical results), ``rule`` (synthesize_rule: the two passes). Import from
 this package: ``from core.studies.synthesis import synthesize_rule, Range, ...``.
 """
 
@@ -61,7 +61,14 @@ from core.studies.synthesis.exact import (
 )
 from core.studies.synthesis.fit import TERM_SPREAD_MIN, ErrorPercentiles
 from core.studies.synthesis.formula import EQ61_COEFFICIENT, EQ61_EXPONENTS, format_formula, rule_value
-from core.studies.synthesis.parallel import PARALLEL_MIN_SAMPLES, evaluate_blocks, resolve_workers
+from core.studies.synthesis.parallel import (
+    AUTO_MIN_SAMPLES,
+    AUTO_WORKERS,
+    PARALLEL_MIN_SAMPLES,
+    evaluate_blocks,
+    resolve_workers,
+    usable_cores,
+)
 from core.studies.synthesis.rule import (
     MAX_SAMPLES,
     Eq61Comparison,
@@ -81,9 +88,10 @@ from core.studies.synthesis.sampling import (
 )
 
 __all__ = [
-    "BLOCK", "EQ61_COEFFICIENT", "EQ61_EXPONENTS", "MAX_SAMPLES", "MOMENT_CHUNK", "MOMENT_STATIONS",
+    "AUTO_MIN_SAMPLES", "AUTO_WORKERS", "BLOCK", "EQ61_COEFFICIENT", "EQ61_EXPONENTS", "MAX_SAMPLES", "MOMENT_CHUNK",
+    "MOMENT_STATIONS",
     "PARALLEL_MIN_SAMPLES", "SAMPLINGS", "TARGETS", "TERMS", "TERM_SPREAD_MIN", "VARIABLES",
     "Eq61Comparison", "ErrorPercentiles", "ExactBatch", "Range", "SynthesisCancelled", "SynthesisResult",
     "case_batch", "draw_samples", "evaluate_blocks", "evaluate_exact", "floe_mass_kg", "format_formula",
-    "resolve_workers", "rule_value", "sample_blocks", "synthesize_rule", "term_values", "validate_ranges",
+    "resolve_workers", "rule_value", "sample_blocks", "synthesize_rule", "term_values", "usable_cores", "validate_ranges",
 ]

@@ -1,6 +1,6 @@
 """The synthesis driver: sample, solve, fit, second pass, percentiles (docs/theory.md section 10).
 
-Pass 1 evaluates the exact model block by block, serially or in a pool of spawned processes
+Pass 1 evaluates the exact model block by block, serially or shared with helper processes
 (core.studies.synthesis.parallel; identical results, in block order), and accumulates the fit;
 pass 2 redraws the samples (no solver) for the residuals.
 """
@@ -89,8 +89,8 @@ def synthesize_rule(
     C_q = C exp(quantile_q(ln F_exact - ln F_rule)). ``progress(fraction)`` is called after each
     block, ``cancel()`` before each (True raises SynthesisCancelled). Peak memory: 9 bytes per
     sample plus one block's working set per process (see the package docstring). ``workers``: processes
-    for the exact model in pass 1 (core.studies.synthesis.parallel; None: 2 from 2^17 samples on a
-    machine with 2+ cores, else 1); the result does not depend on it.
+    for the exact model in pass 1, this one included (core.studies.synthesis.parallel.resolve_workers;
+    None: 2 from 2^18 samples on a machine with 2+ usable cores, else 1); the result does not depend on it.
     """
     t0 = time.perf_counter()
     rng = validate_ranges(ranges)
