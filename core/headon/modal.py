@@ -400,13 +400,17 @@ def _peak_chunk(b, w, ppp, candidates):
     # F(t_k_end) <= 0), so it is the largest local maximum; cases with k_end = 1 have none.
     m = g.shape[0]
     inside = np.arange(1, m - 1)[:, None] < k_end[None, :]
-    mid = g[1:-1]
-    best = np.where(inside, mid, -np.inf).max(axis=0)
+    mid = np.where(inside, g[1:-1], -np.inf)
+    best = mid.max(axis=0)
     rise = np.sum(np.abs(b) * w * w, axis=1) * dt * dt
-    local = inside & (mid >= g[:-2]) & (mid >= g[2:]) & (mid + rise >= best)
-    ki, ci = np.nonzero(local)
+    # grid points that can beat the best after refinement (a superset: the band is widened by 1e-12 of
+    # the best; every point when best = -inf, k_end = 1), then the exact tests on those few: inside the
+    # contact, local maximum, value + rise >= best
+    ki, ci = np.nonzero(mid >= best - rise - 1e-12 * np.abs(best))
     ki += 1
     vals = g[ki, ci]
+    exact = (ki < k_end[ci]) & (vals >= g[ki - 1, ci]) & (vals >= g[ki + 1, ci]) & (vals + rise[ci] >= best[ci])
+    ki, ci, vals = ki[exact], ci[exact], vals[exact]
     order = np.lexsort((ki, -vals, ci))  # by case, then descending value, then time
     ci, ki = ci[order], ki[order]
     first = np.searchsorted(ci, cols)
