@@ -82,11 +82,12 @@ def find_roots(c_free, c, omega2, *, max_iter: int = 100, rtol: float = 2e-15, c
         neg = h < 0
         a = np.where(neg, x, a)
         b = np.where(neg, b, x)
-        wl = 1.0 + wl_on * (x - lo - 1.0)
-        wh = 1.0 + wh_on * (hi - x - 1.0)
-        g = h * wl * wh
-        gp = hp * wl * wh + h * (wl_on * wh - wl * wh_on)
-        x_new = x - g / gp
+        # g / g' = H / (H' + H q), q = [pole below] / (x - lo) - [pole above] / (hi - x)
+        q = wl_on / (x - lo)
+        q -= wh_on / (hi - x)
+        q *= h
+        q += hp
+        x_new = x - h / q
         bad = ~np.isfinite(x_new) | (x_new < a) | (x_new > b)
         x_new = np.where(bad, 0.5 * (a + b), x_new)
         done = np.abs(x_new - x) <= rtol * np.abs(x) + 1e-300
