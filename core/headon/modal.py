@@ -295,13 +295,22 @@ def _series(b, w, t, derivative: int = 0):
     return out
 
 
-def _end_of_contact(b, w, lo, hi, x0, max_iter: int = 60):
-    """The zero of F_n in [lo, hi] (F_n(lo) > 0 >= F_n(hi)) by safeguarded Newton, started at x0 in [lo, hi];
-    b, w: (n, J) [N, rad/s]; lo, hi, x0: (n,) [s].
+def _halley_step(f, f1, f2, f3):
+    """Halley's step h = 2 f f' / (2 f'^2 - f f'') for the zero of f, and the predicted error after it,
+    |f''^2 / (4 f'^2) - f''' / (6 f')| |h|^3 (cubic convergence); NaN where it is undefined."""
+    h = 2.0 * f * f1 / (2.0 * f1 * f1 - f * f2)
+    r = f2 / f1
+    return h, np.abs(0.25 * r * r - f3 / (6.0 * f1)) * np.abs(h) ** 3
 
-    A case leaves when its step h is <= 1e-14 t, or when the Newton step it just took already lands
-    within that tolerance: Newton's error after a step is e' ~ |F''/(2 F')| h^2 (F'' from the same sines,
-    no extra evaluation), so a step with |F''/(2 F')| h^2 <= 1e-15 t is the last one needed.
+
+def _end_of_contact(b, w, lo, hi, x0, max_iter: int = 60):
+    """The zero of F_n in [lo, hi] (F_n(lo) > 0 >= F_n(hi)) by safeguarded Halley iteration, started at
+    x0 in [lo, hi]; b, w: (n, J) [N, rad/s]; lo, hi, x0: (n,) [s].
+
+    F, F', F'' and F''' come from the same sines and cosines. The step is Halley's (cubic), else
+    Newton's, else bisection, whichever first stays inside the bracket. A case leaves when its step
+    is <= 1e-14 t, or when the Halley step it just took already lands within that tolerance (predicted
+    error, _halley_step, <= 1e-15 t: no further evaluation needed).
     """
     out = x0.copy()
     idx = np.arange(b.shape[0])
@@ -309,24 +318,31 @@ def _end_of_contact(b, w, lo, hi, x0, max_iter: int = 60):
     bt, wt = b.T, w.T  # (J, m) rows
     bwt = bt * wt
     bwwt = bwt * wt
+    bwwwt = bwwt * wt
     for _ in range(max_iter):
         fx = np.zeros_like(x)
-        dfx = np.zeros_like(x)
-        d2fx = np.zeros_like(x)
-        for bj, wj, bwj, bwwj in zip(bt, wt, bwt, bwwt):
+        d1 = np.zeros_like(x)
+        d2 = np.zeros_like(x)
+        d3 = np.zeros_like(x)
+        for bj, wj, bwj, bwwj, bwwwj in zip(bt, wt, bwt, bwwt, bwwwt):
             arg = wj * x
             sn = np.sin(arg)
+            cs = np.cos(arg)
             fx += bj * sn
-            dfx += bwj * np.cos(arg)
-            d2fx -= bwwj * sn
+            d1 += bwj * cs
+            d2 -= bwwj * sn
+            d3 -= bwwwj * cs
         pos = fx > 0
         lo = np.where(pos, x, lo)
         hi = np.where(pos, hi, x)
         with np.errstate(divide="ignore", invalid="ignore"):
-            step = fx / dfx
-            x_new = x - step
+            h, err = _halley_step(fx, d1, d2, d3)
+            x_new = x - h
+            use = np.isfinite(x_new) & (x_new >= lo) & (x_new <= hi)
+            x_newton = x - fx / d1
+            x_new = np.where(use, x_new, x_newton)
             bad = ~np.isfinite(x_new) | (x_new < lo) | (x_new > hi)
-            landed = ~bad & (np.abs(d2fx / dfx) * step * step <= 2e-15 * x)
+            landed = use & (err <= 1e-15 * x)
         x_new = np.where(bad, 0.5 * (lo + hi), x_new)
         done = (np.abs(x_new - x) <= 1e-14 * x) | landed
         x = x_new
@@ -337,18 +353,19 @@ def _end_of_contact(b, w, lo, hi, x0, max_iter: int = 60):
             out[idx[done]] = x[done]
             keep = ~done
             idx, x, lo, hi = idx[keep], x[keep], lo[keep], hi[keep]
-            bt, wt, bwt, bwwt = bt[:, keep], wt[:, keep], bwt[:, keep], bwwt[:, keep]
+            bt, wt, bwt, bwwt, bwwwt = bt[:, keep], wt[:, keep], bwt[:, keep], bwwt[:, keep], bwwwt[:, keep]
     out[idx] = x
     return out
 
 
 def _refine_maxima(b, w, tc, t_lo, t_hi, max_iter: int = 30):
-    """Newton on dF_n/dt = 0 from each candidate tc, clipped to [t_lo, t_hi] (flat arrays (m,), b, w (m, J))
-    [s]. Returns the refined times.
+    """Halley iteration on dF_n/dt = 0 from each candidate tc, clipped to [t_lo, t_hi] (flat arrays (m,),
+    b, w (m, J)) [s]. Returns the refined times.
 
-    A candidate leaves when its step h is <= 1e-13 (1 + |t|), or when the unclipped Newton step it just
-    took already lands within that tolerance: the error after it is ~ |F'''/(2 F'')| h^2 (F''' from the
-    same cosines), so |F'''/(2 F'')| h^2 <= 1e-14 (1 + |t|) needs no further evaluation.
+    F', F'', F''' and F'''' come from the same cosines and sines; where F'' >= 0 (not near a maximum)
+    the candidate stays. A candidate leaves when its step h is <= 1e-13 (1 + |t|), or when the unclipped
+    Halley step it just took already lands within that tolerance (predicted error, _halley_step,
+    <= 1e-14 (1 + |t|)).
     """
     out = tc.copy()
     idx = np.arange(tc.size)
@@ -356,21 +373,27 @@ def _refine_maxima(b, w, tc, t_lo, t_hi, max_iter: int = 30):
     wt = w.T
     bwwt = bwt * wt
     bwwwt = bwwt * wt
+    bw4t = bwwwt * wt
     for _ in range(max_iter):
         d1 = np.zeros_like(tc)
         d2 = np.zeros_like(tc)
         d3 = np.zeros_like(tc)
-        for wj, bwj, bwwj, bwwwj in zip(wt, bwt, bwwt, bwwwt):
+        d4 = np.zeros_like(tc)
+        for wj, bwj, bwwj, bwwwj, bw4j in zip(wt, bwt, bwwt, bwwwt, bw4t):
             arg = wj * tc
             cs = np.cos(arg)
+            sn = np.sin(arg)
             d1 += bwj * cs
-            d2 -= bwwj * np.sin(arg)
+            d2 -= bwwj * sn
             d3 -= bwwwj * cs
+            d4 += bw4j * sn
         with np.errstate(divide="ignore", invalid="ignore"):
-            step = np.where(d2 < 0, d1 / d2, 0.0)
+            h, err = _halley_step(d1, d2, d3, d4)
+            ok = (d2 < 0) & np.isfinite(h)
+            step = np.where(ok, h, np.where(d2 < 0, d1 / d2, 0.0))
             t_free = tc - step
             t_new = np.clip(t_free, t_lo, t_hi)
-            landed = (d2 < 0) & (t_new == t_free) & (np.abs(d3 / d2) * step * step <= 2e-14 * (1.0 + np.abs(tc)))
+            landed = ok & (t_new == t_free) & (err <= 1e-14 * (1.0 + np.abs(tc)))
         done = (np.abs(t_new - tc) <= 1e-13 * (1.0 + np.abs(tc))) | landed
         tc = t_new
         n_done = np.count_nonzero(done)
@@ -380,7 +403,7 @@ def _refine_maxima(b, w, tc, t_lo, t_hi, max_iter: int = 30):
             out[idx[done]] = tc[done]
             keep = ~done
             idx, tc, t_lo, t_hi = idx[keep], tc[keep], t_lo[keep], t_hi[keep]
-            wt, bwt, bwwt, bwwwt = wt[:, keep], bwt[:, keep], bwwt[:, keep], bwwwt[:, keep]
+            wt, bwt, bwwt, bwwwt, bw4t = wt[:, keep], bwt[:, keep], bwwt[:, keep], bwwwt[:, keep], bw4t[:, keep]
     out[idx] = tc
     return out
 
