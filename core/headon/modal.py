@@ -259,8 +259,8 @@ def _force_grid(b, w, dt):
             cap = max(2 * cap, stop + 1)
             rows = np.concatenate([rows, np.zeros((cap - rows.shape[0], n))])
         block_start = k + 1
-        if k % _GRID_RESTART == 0:  # exact restart at k
-            u = bt * np.sin(k * theta)
+        if k % _GRID_RESTART == 0:  # exact restart at k (sin 0 = 0: no sines at k = 0)
+            u = bt * np.sin(k * theta) if k else np.zeros_like(bt)
             d = b2h * np.cos((k + 0.5) * theta)
         while k < stop:
             u += d
