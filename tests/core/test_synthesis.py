@@ -282,7 +282,7 @@ def test_no_seed_draws_one_and_reports_it_so_the_run_can_be_repeated():
     assert a.error_percent == b.error_percent
 
 
-def _pooled_rule(monkeypatch, base, **kw):
+def _pooled_rule(monkeypatch, base, ranges=EQ61_RANGES, **kw):
     """synthesize_rule with workers=2 honoured at test sizes (the 2^17 floor lowered) and a lost helper
     an error: the first two blocks always go to the helper, so this runs the pool for real."""
     from core.studies.synthesis import parallel
@@ -291,7 +291,7 @@ def _pooled_rule(monkeypatch, base, **kw):
     assert parallel.resolve_workers(2, kw["samples"]) == 2
     with warnings.catch_warnings():
         warnings.simplefilter("error", parallel.HelperLostWarning)
-        return synthesize_rule(base, EQ61_RANGES, workers=2, **kw)
+        return synthesize_rule(base, ranges, workers=2, **kw)
 
 
 def test_two_process_pass_one_gives_the_serial_rule(monkeypatch):
@@ -323,6 +323,22 @@ def test_workers_default_shares_pass_one_from_four_blocks_on_two_cores_and_refus
     with pytest.raises(PhysicalInputError) as e:
         resolve_workers(0, 10)
     assert e.value.field == "workers"
+
+
+def test_pass_one_in_pieces_counts_the_serial_refusals(monkeypatch):
+    """Friction up to 2.5 at beta 20-40 deg (friction lock, eq 13) and floes below 2 H (not plates): the
+    pooled pass 1 (blocks cut into pieces, joined again) counts the same refusals per reason and fits
+    the same samples as the serial one; exponents to 1e-12."""
+    base = rigid_arctic(floe=FloeParams(diameter_m=300.0, thickness_m=5.0))
+    rng = {"stem_angle_rad": Range(np.radians(20.0), np.radians(40.0)), "friction": Range(0.0, 2.5),
+           "floe.diameter_m": Range(1.0, 60.0), "speed_m_s": Range(1.0, 5.0), "kappa": Range(0.1, 1.0)}
+    kw = dict(terms=("kappa", "sin_stem_angle", "speed_m_s", "floe_mass_factor"), samples=2**11, seed=4, block=512)
+    serial = synthesize_rule(base, rng, workers=1, **kw)
+    pooled = _pooled_rule(monkeypatch, base, rng, **kw)
+    assert serial.refusals.get("friction_lock", 0) > 0 and serial.refusals.get("floe_not_plate", 0) > 0
+    assert pooled.refusals == serial.refusals and pooled.fitted == serial.fitted
+    assert np.allclose(pooled.exponents, serial.exponents, rtol=0, atol=1e-12)
+    assert pooled.error_percent == serial.error_percent
 
 
 def test_pass_one_shared_with_a_spawned_helper_gives_the_serial_rule(monkeypatch):

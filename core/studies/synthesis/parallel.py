@@ -3,21 +3,23 @@ driver process and a pool of spawned helpers, results in block order (docs/theor
 
 Each block is evaluated by the same function on the same samples as in the serial path, so the
 results are identical (bit for bit on one machine), whatever the number of workers and whichever
-process evaluated a block; the driver consumes them in block order, so the accumulated fit is the
+process evaluated a piece; the driver consumes them in block order, so the accumulated fit is the
 serial one.
 
-Scheduling with ``workers`` = W: W - 1 helper processes, each kept at most two blocks ahead (one
-running, one queued, so a helper does not idle while the driver is busy), and the driver itself
-evaluates the next block whenever the oldest block in flight is not finished. A spawned helper pays
-its imports (numpy, scipy: 1-2 s of CPU) before its first block; the driver works meanwhile, so that
-cost is hidden instead of waited for, and the blocks are shared out by whoever is free. At most
-``W + 2`` blocks are held at once (bounded memory).
+Scheduling with ``workers`` = W: each block is cut into PIECES consecutive slices, evaluated one by
+one and joined again (evaluate_exact works case by case, so the joined result is bit for bit the
+whole block's). W - 1 helper processes are each kept at most two pieces ahead (one running, one
+queued, so a helper does not idle while the driver is busy), and the driver itself evaluates the
+next piece whenever the oldest block is not finished. A spawned helper pays its imports (numpy,
+scipy: 1-2 s of CPU) before its first piece; the driver works meanwhile, so that cost is hidden
+instead of waited for, and the pieces go to whoever is free; at the end the driver waits at most for
+the helpers' last pieces. At most ``W + 2`` blocks are held at once (bounded memory).
 
 Start method: ``fork`` where the OS has it and the driver runs no other Python thread (a script, the
 bench: the helper starts in milliseconds, inherits the imports and does not re-run the caller's main
-module), else ``spawn`` (a threaded server: forking a process with other threads is unsafe). A block
-whose helper died (e.g. a spawned helper that could not import the caller's unguarded main module) is
-evaluated by the driver (with a HelperLostWarning): the result is the same, only slower.
+module), else ``spawn`` (a threaded server: forking a process with other threads is unsafe). A piece
+whose helper died (e.g. a spawned helper that could not import the caller's unguarded main module)
+is evaluated by the driver (with a HelperLostWarning): the result is the same, only slower.
 
 Default (``workers=None``): W = min(AUTO_WORKERS, usable cores) from AUTO_MIN_SAMPLES samples,
 else serial. The choice changes only the time, never the result.
@@ -46,7 +48,9 @@ PARALLEL_MIN_SAMPLES = 2**17
 AUTO_MIN_SAMPLES = 2**18
 #: Processes (driver included) that ``workers=None`` uses at most.
 AUTO_WORKERS = 2
-#: Blocks each helper holds at most (one running, one queued).
+#: Pieces a block is cut into for sharing (a quarter block: the driver waits at most ~half a block at the end).
+PIECES = 4
+#: Pieces each helper holds at most (one running, one queued).
 _HELPER_DEPTH = 2
 
 
@@ -84,11 +88,31 @@ def resolve_workers(workers: int | None, samples: int) -> int:
     return workers if samples >= PARALLEL_MIN_SAMPLES else 1
 
 
+def _pieces(smp: Mapping[str, np.ndarray], parts: int) -> list[dict[str, np.ndarray]]:
+    """The block cut into at most ``parts`` consecutive slices (views)."""
+    m = len(next(iter(smp.values())))
+    size = max(1, -(-m // parts))
+    return [{k: v[i:i + size] for k, v in smp.items()} for i in range(0, m, size)]
+
+
+def _join(batches: list[ExactBatch]) -> ExactBatch:
+    """One ExactBatch from the batches of consecutive slices (arrays concatenated, refusals summed)."""
+    if len(batches) == 1:
+        return batches[0]
+    refusals: dict[str, int] = {}
+    for b in batches:
+        for key, v in b.refusals.items():
+            refusals[key] = refusals.get(key, 0) + v
+    arrays = (np.concatenate([getattr(b, f) for b in batches]) for f in
+              ("accepted", "target", "terms", "fmax_normal_n", "eq61_n", "eq61_in_range"))
+    return ExactBatch(*arrays, refusals=refusals)
+
+
 def evaluate_blocks(base: HeadOnParams, blocks: Iterable[Mapping[str, np.ndarray]], *, workers: int = 1,
                     **kw) -> Iterator[tuple[Mapping[str, np.ndarray], ExactBatch]]:
     """(samples, evaluate_exact(base, samples, **kw)) for each block, in order.
 
-    ``workers`` > 1: the driver and ``workers - 1`` helper processes share the blocks (module docstring).
+    ``workers`` > 1: the driver and ``workers - 1`` helper processes share the blocks' pieces (module docstring).
     """
     if workers <= 1:
         for smp in blocks:
@@ -98,44 +122,61 @@ def evaluate_blocks(base: HeadOnParams, blocks: Iterable[Mapping[str, np.ndarray
     cap = workers + 2
     pool = ProcessPoolExecutor(max_workers=helpers, mp_context=multiprocessing.get_context(start_method()))
     broken = False
+    it = iter(blocks)
+    exhausted = False
+    held: deque = deque()  # (samples, [slot, ...]) per block in order; slot = [piece, None | Future | ExactBatch]
+    todo: deque = deque()  # slots not yet given to anyone, in order
+
+    def intake() -> bool:
+        nonlocal exhausted
+        if exhausted or len(held) >= cap:
+            return False
+        smp = next(it, None)
+        if smp is None:
+            exhausted = True
+            return False
+        slots = [[piece, None] for piece in _pieces(smp, PIECES)]
+        held.append((smp, slots))
+        todo.extend(slots)
+        return True
+
+    def local(slot) -> None:
+        slot[1] = evaluate_exact(base, slot[0], **kw)
+
+    def value(slot) -> ExactBatch:
+        nonlocal broken
+        if isinstance(slot[1], Future):
+            try:
+                slot[1] = slot[1].result()
+            except BrokenProcessPool:  # a helper died: the driver evaluates the piece (same result)
+                if not broken:
+                    warnings.warn("a helper process died; pass 1 goes on in this process", HelperLostWarning)
+                broken = True
+                local(slot)
+        return slot[1]
+
     try:
-        pending: deque = deque()  # (samples, Future or ExactBatch), in block order
-        it = iter(blocks)
-        exhausted = False
-
-        def take():
-            nonlocal exhausted
-            smp = None if exhausted else next(it, None)
-            exhausted = smp is None
-            return smp
-
         while True:
             # keep every helper fed
-            remote = sum(1 for _, r in pending if isinstance(r, Future) and not r.done())
-            while not broken and remote < helpers * _HELPER_DEPTH and len(pending) < cap and (smp := take()) is not None:
+            remote = sum(1 for _, slots in held for s in slots if isinstance(s[1], Future) and not s[1].done())
+            while not broken and remote < helpers * _HELPER_DEPTH and (todo or intake()):
+                slot = todo.popleft()
                 try:
-                    pending.append((smp, pool.submit(evaluate_exact, base, smp, **kw)))
+                    slot[1] = pool.submit(evaluate_exact, base, slot[0], **kw)
                 except BrokenProcessPool:
                     broken = True
                     warnings.warn("a helper process died; pass 1 goes on in this process", HelperLostWarning)
-                    pending.append((smp, evaluate_exact(base, smp, **kw)))
+                    local(slot)
                 remote += 1
-            if not pending:
+            if not held and not intake():
                 return
-            smp, res = pending[0]
-            if isinstance(res, Future) and not res.done() and len(pending) < cap and (mine := take()) is not None:
-                # the oldest block is still with a helper: evaluate the next one here meanwhile
-                pending.append((mine, evaluate_exact(base, mine, **kw)))
+            smp, slots = held[0]
+            ready = all(s[1] is not None and (not isinstance(s[1], Future) or s[1].done()) for s in slots)
+            if not ready and (todo or intake()):
+                # the oldest block is still with a helper: evaluate the next piece here meanwhile
+                local(todo.popleft())
                 continue
-            pending.popleft()
-            if isinstance(res, Future):
-                try:
-                    res = res.result()
-                except BrokenProcessPool:  # a helper died: the driver evaluates the block (same result)
-                    if not broken:
-                        warnings.warn("a helper process died; pass 1 goes on in this process", HelperLostWarning)
-                    broken = True
-                    res = evaluate_exact(base, smp, **kw)
-            yield smp, res
+            held.popleft()
+            yield smp, _join([value(s) for s in slots])  # every slot is assigned: todo holds only later blocks' pieces
     finally:
         pool.shutdown(wait=True, cancel_futures=True)
