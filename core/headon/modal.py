@@ -228,6 +228,40 @@ _GRID_CHECK = 16
 _GRID_MAX_POINTS = 200_001
 
 
+#: Up to this many cases the grid is evaluated directly, a block of sines at a time (the
+#: recurrence's per-point array operations cost more than the sines for a few cases).
+_DIRECT_MAX_CASES = 8
+#: Grid points per block of the direct evaluation.
+_DIRECT_BLOCK = 128
+
+
+def _force_grid_direct(b, w, dt):
+    """:func:`_force_grid` for a few cases: F_n(t_k) = sum_j b_j sin(k omega_j dt) evaluated directly,
+    ``_DIRECT_BLOCK`` points at a time, until every case has a k >= 1 with F_n(t_k) <= 0. Same
+    (rows, k_end) contract; rows differ from the recurrence's by rounding only (k eps)."""
+    theta = w * dt[:, None]  # (n, J)
+    n = b.shape[0]
+    blocks = []
+    k_end = np.zeros(n, dtype=np.intp)
+    alive = np.ones(n, dtype=bool)
+    k0 = 0
+    while alive.any():
+        if k0 + _DIRECT_BLOCK > _GRID_MAX_POINTS:
+            raise ArithmeticError("the bow force did not return to zero: no end of contact found")
+        k = np.arange(k0, k0 + _DIRECT_BLOCK, dtype=float)
+        f = np.einsum("nj,mnj->mn", b, np.sin(k[:, None, None] * theta[None, :, :]))  # (m, n)
+        if k0 == 0:
+            f[0] = 0.0  # sin 0, exactly
+        neg = f <= 0.0
+        neg[0] &= k0 > 0  # k = 0 is the start of contact, not its end
+        ended = alive & neg.any(axis=0)
+        k_end[ended] = k0 + neg[:, ended].argmax(axis=0)
+        alive &= ~ended
+        blocks.append(f)
+        k0 += _DIRECT_BLOCK
+    return np.concatenate(blocks), k_end
+
+
 def _force_grid(b, w, dt):
     """F_n on the uniform grid t_k = k dt per case, up to the first k >= 1 with F_n <= 0 in every case:
     (rows, k_end), rows (m, n) with row k = F_n(t_k) [N], k_end (n,) the first k >= 1 with F_n(t_k) <= 0.
@@ -239,6 +273,8 @@ def _force_grid(b, w, dt):
     steps: no sine per grid point (a sine costs ~50 multiplies here), three whole-array operations
     per grid point on a (J, n) layout, in place.
     """
+    if b.shape[0] <= _DIRECT_MAX_CASES:
+        return _force_grid_direct(b, w, dt)
     theta = np.ascontiguousarray((w * dt[:, None]).T)  # (J, n)
     bt = np.ascontiguousarray(b.T)
     half = np.sin(0.5 * theta)

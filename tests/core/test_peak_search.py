@@ -56,3 +56,31 @@ def test_peak_search_on_the_synthesis_mix_equals_dense_sampling():
     assert np.all(rel >= -1e-13)
     assert np.all(rel <= gap + 1e-13)
     assert np.all(np.abs(peak.time_of_max_s - t_ref) <= 2.0 * h)
+
+
+def test_few_case_direct_grid_equals_dense_sampling_and_the_batched_recurrence():
+    """The direct grid of up to 8 cases (one ram request) against the same dense sampling as above,
+    and against the Chebyshev-recurrence grid of a batch of the same cases (9 or more): Fmax and the
+    contact end to 1e-12 relative, time of max to 1e-9 relative (flat maxima)."""
+    from core.headon.modal import _DIRECT_MAX_CASES, find_peak
+    from core.headon.analytical import PEAK_POINTS_PER_PERIOD
+
+    p = case_batch(arctic(), draw_samples(SYNTHESIS_RANGES, 4 * _DIRECT_MAX_CASES, seed=5))
+    _, modal, batched = fmax_batch(p, mass_distribution="consistent")  # 32 cases: the recurrence
+    ends, f_ref, _, h = _dense_reference(modal.b_j, modal.omega_j, 1.05 * batched.contact_end_s, fine=400)
+    for s in range(0, 4 * _DIRECT_MAX_CASES, _DIRECT_MAX_CASES):
+        sl = slice(s, s + _DIRECT_MAX_CASES)
+        few = find_peak(_subset(modal, sl), points_per_period=PEAK_POINTS_PER_PERIOD)
+        np.testing.assert_allclose(few.fmax_n, batched.fmax_n[sl], rtol=1e-12)
+        np.testing.assert_allclose(few.contact_end_s, batched.contact_end_s[sl], rtol=1e-12)
+        np.testing.assert_allclose(few.time_of_max_s, batched.time_of_max_s[sl], rtol=1e-9)
+        assert np.all(few.contact_end_s >= ends[sl, 0] * (1 - 1e-12))
+        assert np.all(few.contact_end_s <= ends[sl, 1] * (1 + 1e-12))
+        assert np.all(few.fmax_n / f_ref[sl] - 1.0 >= -1e-13)
+
+
+def _subset(modal, sl):
+    """The ModalSolution of some cases of a batch (the peak search reads b_j and omega_j only)."""
+    import dataclasses
+
+    return dataclasses.replace(modal, b_j=modal.b_j[sl], omega_j=modal.omega_j[sl])
