@@ -14,6 +14,7 @@ increasing (the usual case, Figs 26-27) this is Fmax(D*) with F_D(D*) = (1 - p)^
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -84,8 +85,12 @@ class FloeSizeResult:
 
 def floe_size_design_force(params: HeadOnParams, dist: FloeSizeDistribution, *, impacts: int,
                            exceedance_probability: float, n_grid: int = 2001, mass_distribution: str = "uniform",
-                           table=None) -> FloeSizeResult:
-    """Distribution of Fmax [N] over floe sizes [m] and the lifetime design force [N] (eqs 31-42 per size; module docstring)."""
+                           table=None, should_cancel: Callable[[], bool] | None = None) -> FloeSizeResult:
+    """Distribution of Fmax [N] over floe sizes [m] and the lifetime design force [N] (eqs 31-42 per size; module docstring).
+
+    ``should_cancel()`` is polled between the chunks of the diameter sweep (True raises
+    :class:`core.studies.sweep.SweepCancelled`).
+    """
     if params.floe is None:
         raise PhysicalInputError("case.ice.floe", "give the floe thickness (and density) in case.ice.floe")
     if not 0.0 < exceedance_probability < 1.0:
@@ -99,9 +104,11 @@ def floe_size_design_force(params: HeadOnParams, dist: FloeSizeDistribution, *, 
         raise PhysicalInputError("distribution", f"the distribution has no floes wider than twice the thickness ({2 * h:g} m)")
     d = np.geomspace(lo, hi, n_grid)
     floe = replace(params.floe, diameter_m=d)
-    sweep = headon_sweep(replace(params, floe=floe), mass_distribution=mass_distribution, table=table)
+    sweep = headon_sweep(replace(params, floe=floe), mass_distribution=mass_distribution, table=table,
+                         should_cancel=should_cancel)
     f = sweep["fmax_n"]
-    inf = headon_sweep(replace(params, floe=None), mass_distribution=mass_distribution, table=table)["fmax_n"][0]
+    inf = headon_sweep(replace(params, floe=None), mass_distribution=mass_distribution, table=table,
+                       should_cancel=should_cancel)["fmax_n"][0]
     cdf = dist.cdf(d)
     # probability of floes below the grid start (too small to be plates) goes to the smallest floe
     mass = np.diff(np.concatenate([[0.0], cdf]))
