@@ -50,10 +50,11 @@ from .limits import (
     MAX_TIME_CAP_S,
     MIN_STEPS_PER_PERIOD,
     NumericalRamError,
+    RamCancelled,
 )
 from .ram import NumericalBatchResult, NumericalRamResult, simulate_ram, simulate_ram_batch
 
 __all__ = [
-    "NumericalBatchResult", "NumericalRamError", "NumericalRamResult", "PressureLaw",
+    "NumericalBatchResult", "NumericalRamError", "NumericalRamResult", "PressureLaw", "RamCancelled",
     "bounce_period_s", "build_dof", "c2_study", "fastest_period_s", "simulate_ram", "simulate_ram_batch",
 ]

@@ -8,7 +8,7 @@ from scipy.optimize import brentq
 
 from .contact import load_force_scalar_n
 from .history import history_dict
-from .limits import MAX_SEGMENTS, NumericalRamError
+from .limits import CANCEL_POLL_STEPS, MAX_SEGMENTS, NumericalRamError, poll_cancel
 
 __all__ = ["AdaptiveEvaluator", "simulate_adaptive"]
 
@@ -67,8 +67,11 @@ class AdaptiveEvaluator:
                              regime=regime)
 
 
-def simulate_adaptive(dof, a, expo, k, crushing, t_cap, rtol, t_fast, delta_ref, max_steps=None):
+def simulate_adaptive(dof, a, expo, k, crushing, t_cap, rtol, t_fast, delta_ref, max_steps=None, should_cancel=None):
     """One ram by DOP853 with events (maxima of delta, loss of contact, reload) [SI].
+
+    ``should_cancel()`` is polled every ``CANCEL_POLL_STEPS`` right-hand-side evaluations (True raises
+    :class:`RamCancelled`).
 
     Returns (evaluator, max indentation [m], its time [s], contact end [s], contacts, steps)."""
     kk = len(dof.labels)
@@ -96,6 +99,8 @@ def simulate_adaptive(dof, a, expo, k, crushing, t_cap, rtol, t_fast, delta_ref,
 
         def rhs(t, y):
             evals[0] += 1
+            if evals[0] % CANCEL_POLL_STEPS == 0:
+                poll_cancel(should_cancel, t)
             if max_evals is not None and evals[0] > max_evals:
                 raise NumericalRamError(
                     "body", f"the ram needs more than {max_steps:,} adaptive steps (reached t = {t:.4g} s of a "

@@ -8,7 +8,8 @@ from core.errors import PhysicalInputError
 
 __all__ = [
     "MIN_STEPS_PER_PERIOD", "DEFAULT_STEPS_PER_PERIOD", "MAX_TIME_CAP_S", "DEFAULT_TIME_MULTIPLE", "MAX_SEGMENTS",
-    "CRUSHING_MODES", "NumericalRamError", "check_crushing", "check_dt", "time_cap",
+    "CRUSHING_MODES", "CANCEL_POLL_STEPS", "NumericalRamError", "RamCancelled", "check_crushing", "check_dt",
+    "poll_cancel", "time_cap",
 ]
 
 #: dt must resolve the fastest period (elastic bounce or highest oscillator) by this many steps.
@@ -21,10 +22,22 @@ DEFAULT_TIME_MULTIPLE = 10.0
 MAX_SEGMENTS = 20_000
 
 CRUSHING_MODES = ("irreversible", "two-way")
+#: ``should_cancel()`` is polled every this many RK4 steps or adaptive right-hand-side evaluations
+CANCEL_POLL_STEPS = 256
 
 
 class NumericalRamError(PhysicalInputError):
     """The simulated ram did not finish (duration cap or segment cap exceeded)."""
+
+
+class RamCancelled(Exception):
+    """Raised when ``should_cancel()`` returned True during a numerical ram; no result."""
+
+
+def poll_cancel(should_cancel, t_s: float) -> None:
+    """Raise :class:`RamCancelled` when the hook ``should_cancel`` (or None) says so; ``t_s`` simulated time [s]."""
+    if should_cancel is not None and should_cancel():
+        raise RamCancelled(f"numerical ram cancelled at t = {t_s:.4g} s")
 
 
 def check_crushing(crushing: str):

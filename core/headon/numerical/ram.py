@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -67,6 +68,7 @@ def simulate_ram(
     bow_dof: str = "separate",
     rtol: float = 1e-10,
     max_steps: int | None = None,
+    should_cancel: Callable[[], bool] | None = None,
 ) -> NumericalRamResult:
     """One numerical head-on ram (docs/theory.md §6; report section 3.7).
 
@@ -77,6 +79,7 @@ def simulate_ram(
     analytical contact duration, at least 30 s, at most 600 s); a ram that does not end raises
     :class:`NumericalRamError`. History: ``n_history`` points over [0, contact_end_s]. ``max_steps`` bounds
     the work (adaptive steps, or RK4 steps to the time cap): beyond it NumericalRamError, never a hang.
+    ``should_cancel()`` is polled during the integration (True raises :class:`RamCancelled`).
     """
     check_crushing(crushing)
     if method not in ("adaptive", "rk4"):
@@ -96,12 +99,12 @@ def simulate_ram(
     if method == "adaptive":
         delta_ref = float(fmax_an[0] / keq[0])
         ev, d_max, t_dmax, t_end, n_contacts, n_steps = simulate_adaptive(
-            dof, a[0], expo[0], k[0], crushing, t_cap, rtol, float(t_fast[0]), delta_ref, max_steps)
+            dof, a[0], expo[0], k[0], crushing, t_cap, rtol, float(t_fast[0]), delta_ref, max_steps, should_cancel)
         dt_used = None
     else:
         dt_used = float(t_fast[0]) / DEFAULT_STEPS_PER_PERIOD if dt_s is None else float(dt_s)
         budget_cap = t_cap if max_steps is None else min(t_cap, max_steps * dt_used)
-        out = simulate_rk4(dof, a, expo, k, crushing, dt_used, budget_cap, record=True)
+        out = simulate_rk4(dof, a, expo, k, crushing, dt_used, budget_cap, record=True, should_cancel=should_cancel)
         if not out["finished"][0]:
             if budget_cap < t_cap:
                 raise NumericalRamError(
@@ -152,6 +155,7 @@ def simulate_ram_batch(
     max_time_s: float | None = None,
     bow_dof: str = "separate",
     allow_unfinished: bool = False,
+    should_cancel: Callable[[], bool] | None = None,
 ) -> NumericalBatchResult:
     """Vectorised RK4 rams over a batch (array fields in ``params_batch`` and/or ``law``), one common dt [s] (docs/theory.md §6; eqs 3, 5, 65, 70).
 
@@ -159,6 +163,7 @@ def simulate_ram_batch(
 
     Each case follows exactly the arithmetic of a single :func:`simulate_ram` RK4 run with the same dt
     (bitwise). Unfinished cases raise :class:`NumericalRamError` unless ``allow_unfinished`` (then NaN).
+    ``should_cancel()`` is polled during the integration (True raises :class:`RamCancelled`).
     """
     check_crushing(crushing)
     dof = build_dof(params_batch, bow_dof)
@@ -174,7 +179,7 @@ def simulate_ram_batch(
     keq, fmax_an, end_an, r70 = analytical_reference(broadcast_params(params_batch, n), c1, c2, alpha, beta, k)
     t_cap = time_cap(max_time_s, end_an)
     dt = float(np.min(t_fast)) / DEFAULT_STEPS_PER_PERIOD if dt_s is None else float(dt_s)
-    out = simulate_rk4(dof, a, expo, k, crushing, dt, t_cap)
+    out = simulate_rk4(dof, a, expo, k, crushing, dt, t_cap, should_cancel=should_cancel)
     if not np.all(out["finished"]) and not allow_unfinished:
         bad = np.flatnonzero(~out["finished"])
         raise NumericalRamError(

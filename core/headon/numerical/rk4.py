@@ -8,6 +8,7 @@ import numpy as np
 
 from .contact import load_force_n, load_force_warm_n
 from .history import history_dict
+from .limits import CANCEL_POLL_STEPS, poll_cancel
 
 __all__ = ["RK4Evaluator", "simulate_rk4", "dot_last", "hermite_root", "fast_load_force_n", "rk4_load_force_n"]
 
@@ -65,10 +66,11 @@ def hermite_root(p0, p1, d0, d1, h, level, derivative):
     return x, value
 
 
-def simulate_rk4(dof, a, expo, k, crushing, dt, t_cap, record=False):
+def simulate_rk4(dof, a, expo, k, crushing, dt, t_cap, record=False, should_cancel=None):
     """Vectorised RK4 (eq 3 with the contact of eqs 5, 65) over the batch axis, step dt [s], cap t_cap [s] [SI].
 
-    Finished cases are dropped from the working arrays.
+    Finished cases are dropped from the working arrays. ``should_cancel()`` is polled every
+    ``CANCEL_POLL_STEPS`` steps (True raises :class:`RamCancelled`).
 
     Returns dict of per-case arrays (fmax_n, time_of_max_s, contact_end_s, max_indentation_m, n_contacts,
     finished) and, with ``record`` (batch of one), the step history for :class:`RK4Evaluator`.
@@ -122,6 +124,8 @@ def simulate_rk4(dof, a, expo, k, crushing, dt, t_cap, record=False):
     steps = 0
     for step in range(n_steps_max):
         t = step * dt
+        if step % CANCEL_POLL_STEPS == 0:
+            poll_cancel(should_cancel, t)
         k1v = accel(q, u_p)
         k2x = qd + 0.5 * dt * k1v
         k2v = accel(q + 0.5 * dt * qd, u_p)
