@@ -1,8 +1,10 @@
-"""Request ids, structured (JSON) access logs, Prometheus metrics and security headers.
+"""Request ids, structured (JSON) access logs, Prometheus metrics, security headers, and the request
+deadline (cooperative cancel, app.deadline).
 
 Metrics are per process (with several uvicorn workers each worker answers for itself; scrape each
-worker or run one): request counts and latencies by route template and status, and the job queue
-depth read from the job store when the job service is running.
+worker or run one): request counts and latencies by route template and status, synchronous
+computations stopped at their deadline, and the job queue depth read from the job store when the
+job service is running.
 """
 
 from __future__ import annotations
@@ -18,6 +20,8 @@ from starlette.middleware.base import BaseHTTPMiddleware
 from starlette.requests import Request
 from starlette.responses import JSONResponse, Response
 
+from app import deadline as request_deadline
+
 REGISTRY = CollectorRegistry(auto_describe=True)
 REQUESTS = Counter("fmax_http_requests_total", "HTTP requests", ["method", "route", "status"], registry=REGISTRY)
 LATENCY = Histogram(
@@ -26,6 +30,9 @@ LATENCY = Histogram(
 )
 QUEUE_DEPTH = Gauge("fmax_job_queue_depth", "jobs waiting (queued) in the job store", registry=REGISTRY)
 RUNNING_JOBS = Gauge("fmax_jobs_running", "jobs running", registry=REGISTRY)
+REQUESTS_CANCELLED = Counter("fmax_requests_cancelled_total",
+                    "synchronous computations stopped at their request deadline (FMAX_REQUEST_TIMEOUT_S)",
+                    ["route"], registry=REGISTRY)
 
 log = logging.getLogger("fmax.access")
 
@@ -107,13 +114,34 @@ def _route(request: Request) -> str:
     return getattr(route, "path", None) or "unmatched"
 
 
+def _timeout_response(timeout_s: float) -> Response:
+    return JSONResponse(status_code=503, headers={"Retry-After": "5"}, content={"detail": (
+        f"the request did not finish within {timeout_s:g} s; submit long computations as jobs")})
+
+
 class ObservabilityMiddleware(BaseHTTPMiddleware):
     """Request id (X-Request-ID in and out), access log line, metrics, security headers, and a
-    request timeout (503; the bounded inputs keep every synchronous computation well inside it)."""
+    request timeout: 503 after ``timeout_s``, and the computation stops too (cooperative cancel:
+    the request runs under an app.deadline.Deadline that the long computations poll between chunks;
+    the one that stops raises one of app.deadline.CANCELLED, counted in fmax_requests_cancelled_total)."""
 
     def __init__(self, app, timeout_s: float = 60.0):
         super().__init__(app)
         self.timeout_s = timeout_s
+
+    async def __call__(self, scope, receive, send) -> None:
+        try:
+            await super().__call__(scope, receive, send)
+        except request_deadline.CANCELLED:
+            # the computation stopped at its deadline after the 503 had been sent (Starlette re-raises the
+            # endpoint's exception once the response is out): counted, not an error of the server
+            self._count_cancel(scope)
+
+    @staticmethod
+    def _count_cancel(scope) -> None:
+        route = getattr(scope.get("route"), "path", None) or "unmatched"
+        REQUESTS_CANCELLED.labels(route).inc()
+        log.info("request cancelled", extra={"fields": {"route": route, "event": "computation stopped at the deadline"}})
 
     async def dispatch(self, request: Request, call_next) -> Response:
         rid = request.headers.get("x-request-id", "")
@@ -122,10 +150,15 @@ class ObservabilityMiddleware(BaseHTTPMiddleware):
         request.state.request_id = rid
         t0 = time.perf_counter()
         try:
-            response = unsupported_media(request) or await asyncio.wait_for(call_next(request), timeout=self.timeout_s)
+            # the deadline is set in this task's context: call_next starts the app task (and Starlette its
+            # thread-pool call of a synchronous endpoint) with a copy of it
+            with request_deadline.deadline(self.timeout_s):
+                response = unsupported_media(request) or await asyncio.wait_for(call_next(request), timeout=self.timeout_s)
         except asyncio.TimeoutError:
-            response = JSONResponse(status_code=503, headers={"Retry-After": "5"}, content={"detail": (
-                f"the request did not finish within {self.timeout_s:g} s; submit long computations as jobs")})
+            response = _timeout_response(self.timeout_s)
+        except request_deadline.CANCELLED:  # the computation saw its deadline before the wait did
+            self._count_cancel(request.scope)
+            response = _timeout_response(self.timeout_s)
         dt = time.perf_counter() - t0
         route = _route(request)
         REQUESTS.labels(request.method, route, str(response.status_code)).inc()

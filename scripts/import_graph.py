@@ -26,7 +26,7 @@ LAYERS: tuple[tuple[str, tuple[str, ...]], ...] = (
     ("core physics", ("core.contact", "core.headon", "core.shoulder", "core.rules")),
     ("core studies", ("core.studies",)),
     ("app foundation", ("app.settings", "app.schemas", "app.__init__", "app.db", "app.session")),
-    ("app edge conversion", ("app.convert", "app.errors", "app.observability", "app.sweep")),
+    ("app edge conversion", ("app.convert", "app.deadline", "app.errors", "app.observability", "app.sweep")),
     ("app services", ("app.services", "app.jobs")),
     ("app request dependencies", ("app.deps",)),
     ("app adapters", ("app.api", "app.web", "app.docs")),

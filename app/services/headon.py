@@ -9,6 +9,7 @@ from collections import OrderedDict
 
 import numpy as np
 
+from app import deadline
 from app.convert import ensure_finite, headon_inputs, headon_result, provenance, speed_m_s
 from app.schemas.headon import C2CorrectionRequest, HeadOnRequest, HeadOnResult
 from app.schemas.sweep import HeadOnSweepRequest
@@ -44,12 +45,19 @@ def motion_warnings(out: dict) -> list[str]:
     return []
 
 
-def headon(req: HeadOnRequest, sync: bool = True) -> dict:
+def headon(req: HeadOnRequest, sync: bool = True, should_cancel=None) -> dict | None:
     """The result dict of ``POST /api/v1/headon`` (before its response model). ``sync``: a request
-    answered while the caller waits, held to the work budget (a job of kind headon is not)."""
+    answered while the caller waits, held to the work budget (a job of kind headon is not).
+    ``should_cancel`` (a job's hook) is asked before the solve and before the result is built: None
+    when it said True."""
     if sync:
         budget.check_headon(req)
-    out = headon_result(req, run_headon(req))
+    if should_cancel is not None and should_cancel():
+        return None
+    sol = run_headon(req)
+    if should_cancel is not None and should_cancel():
+        return None
+    out = headon_result(req, sol)
     out["warnings"] = list(out["warnings"]) + motion_warnings(out)
     return out
 
@@ -121,9 +129,12 @@ def c2_correction(req: C2CorrectionRequest) -> dict:
     })
 
 
-def sweep(req: HeadOnSweepRequest, max_points: int | None = None, sync: bool = True) -> dict:
+def sweep(req: HeadOnSweepRequest, max_points: int | None = None, sync: bool = True, *, should_cancel=None,
+          progress=None) -> dict:
     """The result dict of ``POST /api/v1/headon/sweep``; ``max_points`` defaults to FMAX_MAX_SWEEP_POINTS.
-    ``sync``: held to the work budget (a job of kind headon_sweep is not)."""
+    ``sync``: held to the work budget (a job of kind headon_sweep is not). ``should_cancel`` (a job's
+    hook; default: the request deadline, app.deadline) is polled between chunks of cases
+    (core.studies.sweep.SweepCancelled), ``progress(fraction)`` called after each."""
     if max_points is None:
         from app.settings import get_settings
 
@@ -131,7 +142,8 @@ def sweep(req: HeadOnSweepRequest, max_points: int | None = None, sync: bool = T
     paths, axes, inp = sweep_inputs(req, max_points)
     if sync:
         budget.check_sweep(req, int(np.prod([a.size for a in axes])))
-    r = headon_sweep(inp.params, crushing=inp.crushing, mass_distribution=inp.mass_distribution, table=inp.table)
+    r = headon_sweep(inp.params, crushing=inp.crushing, mass_distribution=inp.mass_distribution, table=inp.table,
+                     should_cancel=deadline.hook(should_cancel), progress=progress)
     out = {
         "parameter": paths[0], "values": axes[0].tolist(),
         "parameter2": paths[1] if len(paths) > 1 else None, "values2": axes[1].tolist() if len(paths) > 1 else None,

@@ -6,6 +6,7 @@ from dataclasses import replace
 
 import numpy as np
 
+from app import deadline
 from app.convert import ensure_finite, headon_inputs, provenance
 from app.schemas.numerical import NumericalRequest
 from core.constants import MN
@@ -32,14 +33,16 @@ def pressure_law(req: NumericalRequest, params) -> PressureLaw:
 MAX_SYNC_STEPS = 20_000
 
 
-def run_numerical(req: NumericalRequest):
+def run_numerical(req: NumericalRequest, should_cancel=None):
+    """Simulate one ram (bounded to MAX_SYNC_STEPS); stops when ``should_cancel`` (default: the request
+    deadline) says so (core.headon.numerical.RamCancelled)."""
     inp = headon_inputs(req)
     params = with_mode_mass_shape(inp.params, inp.mass_distribution, inp.table)
     law = pressure_law(req, params)
     try:
         res = simulate_ram(params, law, crushing=req.crushing, method=req.method, dt_s=req.dt_s,
                            max_time_s=req.max_time_s, n_history=req.output.history_points, bow_dof=req.bow_dof,
-                           max_steps=MAX_SYNC_STEPS)
+                           max_steps=MAX_SYNC_STEPS, should_cancel=deadline.hook(should_cancel))
     except NumericalRamError as e:  # the step budget stopped the computation (not only the wait)
         if e.field == "body" and "steps" in str(e):
             from app.services.budget import WorkBudgetError

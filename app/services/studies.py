@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from app import deadline
 from app.convert import ensure_finite, headon_inputs, provenance
 from app.schemas.studies import FloeSizeRequest
 from core.constants import MN
@@ -32,15 +33,17 @@ def floe_size_warnings(req: FloeSizeRequest, design_diameter_m: float | None) ->
             f"(vast floes are 2-10 km); {cap}, or take the infinite-ice force"]
 
 
-def floe_size(req: FloeSizeRequest) -> dict:
-    """The result dict of ``POST /api/v1/headon/floe-size`` (held to the synchronous work budget)."""
+def floe_size(req: FloeSizeRequest, should_cancel=None) -> dict:
+    """The result dict of ``POST /api/v1/headon/floe-size`` (held to the synchronous work budget); stops
+    between chunks of the diameter grid when ``should_cancel`` (default: the request deadline) says so."""
     from app.services.budget import check_floe_size
 
     check_floe_size(req)
     inp = headon_inputs(req.case)
     r = floe_size_design_force(inp.params, distribution(req.distribution), impacts=req.impacts,
                                exceedance_probability=req.exceedance_probability, n_grid=req.grid_points,
-                               mass_distribution=inp.mass_distribution, table=inp.table)
+                               mass_distribution=inp.mass_distribution, table=inp.table,
+                               should_cancel=deadline.hook(should_cancel))
     step = max(1, r.diameter_m.size // 400)
     return ensure_finite({
         "design_force_mn": r.design_force_n / MN, "design_diameter_m": r.design_diameter_m,

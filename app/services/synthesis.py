@@ -224,8 +224,11 @@ def synthesize(req: RuleSynthesisRequest, progress=None, cancel=None) -> dict:
 
 
 def synthesize_sync(req: RuleSynthesisRequest) -> dict:
+    """The synchronous endpoint: held to the sample limit, stopped at the request deadline (app.deadline)."""
+    from app import deadline
+
     check_sync(req)
-    return synthesize(req)
+    return synthesize(req, cancel=deadline.should_cancel())
 
 
 def sample_table(req: RuleSynthesisRequest, si: SynthesisInputs, res: SynthesisResult, *, max_rows: int = 20000) -> dict:
