@@ -136,10 +136,13 @@ def check_headon(req: HeadOnRequest) -> None:
 
 
 def run_headon_job(req: HeadOnRequest, progress, should_cancel) -> dict:
+    """One analytical ram (well under a second even at the output limits): the stop flag is polled
+    before the solve and before the result is built (the service's stages)."""
     from app.services.headon import headon
 
     progress(0.0)
-    return headon(req, sync=False)
+    out = headon(req, sync=False, should_cancel=should_cancel)
+    return {"cancelled": True} if out is None else out
 
 
 register_kind("shoulder", ShoulderRequest, run_shoulder, check_shoulder, "3D shoulder impact (and the 1D estimate)",

@@ -34,10 +34,18 @@ def check_headon_sweep(req: HeadOnSweepRequest) -> None:
 
 
 def run_headon_sweep(req: HeadOnSweepRequest, progress, should_cancel) -> dict:
+    """The sweep in chunks of core.studies.sweep.SWEEP_CHUNK cases: progress after each, the stop flag
+    polled before each (a DELETE frees the worker within a chunk, about 0.2 s)."""
     from app.services.headon import sweep
+    from core.studies.sweep import SweepCancelled
 
     progress(0.0)
-    return HeadOnSweepResult.model_validate(sweep(req, _settings().max_sweep_points, sync=False)).model_dump(mode="json")
+    try:
+        out = sweep(req, _settings().max_sweep_points, sync=False, should_cancel=should_cancel,
+                    progress=lambda f: progress(0.95 * f))  # the last 5 %: lists and the response model
+    except SweepCancelled:
+        return {"cancelled": True}
+    return HeadOnSweepResult.model_validate(out).model_dump(mode="json")
 
 
 # --- numerical ---------------------------------------------------------------------------------
@@ -88,7 +96,7 @@ def check_numerical_sweep(req: NumericalSweepRequest) -> None:
 
 
 def run_numerical_sweep(req: NumericalSweepRequest, progress, should_cancel) -> dict:
-    from core.headon.numerical import simulate_ram_batch
+    from core.headon.numerical import RamCancelled, simulate_ram_batch
 
     paths, axes, params, law = _numerical_batch(req)
     n = axes[0].size
@@ -101,8 +109,11 @@ def run_numerical_sweep(req: NumericalSweepRequest, progress, should_cancel) -> 
         sl = slice(s, min(n, s + CHUNK))
         p = _take(params, sl, n) if n > 1 else params
         lw = _take(law, sl, n) if n > 1 else law
-        r = simulate_ram_batch(p, lw, crushing=req.case.crushing, dt_s=dt, max_time_s=req.case.max_time_s,
-                               bow_dof=req.case.bow_dof, allow_unfinished=True)
+        try:
+            r = simulate_ram_batch(p, lw, crushing=req.case.crushing, dt_s=dt, max_time_s=req.case.max_time_s,
+                                   bow_dof=req.case.bow_dof, allow_unfinished=True, should_cancel=should_cancel)
+        except RamCancelled:  # polled inside the chunk's RK4 loop too
+            return {"cancelled": True}
         for k in out:
             out[k][sl] = getattr(r, k)
         n_contacts[sl] = r.n_contacts
