@@ -159,3 +159,28 @@ def test_sync_synthesis_over_the_timeout_stops_at_its_cancel_hook(server):
     assert time.monotonic() - t0 < TIMEOUT_S + 1.5
     wait_until(lambda: cancelled_count(route) == before + 1)
     assert server.get("/healthz").status_code == 200
+
+
+@pytest.mark.parametrize("endpoint", ["sweep", "floe_size", "numerical_rk4", "numerical_adaptive", "synthesis"])
+def test_each_long_sync_service_stops_at_an_expired_request_deadline(endpoint):
+    """The wiring service -> core hook of every long synchronous endpoint: under an already expired
+    deadline the computation raises one of app.deadline.CANCELLED at its first poll (the middleware's
+    503); outside a request the same call finishes."""
+    from app.schemas.numerical import NUMERICAL_EXAMPLE, NumericalRequest
+    from app.schemas.studies import FLOE_SIZE_EXAMPLE, FloeSizeRequest
+    from app.schemas.sweep import HeadOnSweepRequest
+    from app.schemas.synthesis import RuleSynthesisRequest
+    from app.services import headon, numerical, studies, synthesis
+
+    calls = {
+        "sweep": lambda: headon.sweep(HeadOnSweepRequest.model_validate({**BIG_SWEEP, "values": [2.0, 4.0, 6.0]})),
+        "floe_size": lambda: studies.floe_size(FloeSizeRequest.model_validate(FLOE_SIZE_EXAMPLE)),
+        "numerical_rk4": lambda: numerical.numerical(NumericalRequest.model_validate({**NUMERICAL_EXAMPLE, "method": "rk4"})),
+        "numerical_adaptive": lambda: numerical.numerical(NumericalRequest.model_validate(NUMERICAL_EXAMPLE)),
+        "synthesis": lambda: synthesis.synthesize_sync(RuleSynthesisRequest.model_validate({**RULE_SYNTHESIS_EXAMPLE, "samples": 64})),
+    }
+    with deadline.deadline(0.0) as d:
+        with pytest.raises(deadline.CANCELLED):
+            calls[endpoint]()
+    assert d.polls >= 1
+    assert isinstance(calls[endpoint](), dict)
