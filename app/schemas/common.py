@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from pydantic import BaseModel, ConfigDict
+from pydantic import BaseModel, ConfigDict, model_serializer
 
 
 class Strict(BaseModel):
@@ -16,6 +16,23 @@ class Out(BaseModel):
     """Response model."""
 
     model_config = ConfigDict(extra="forbid")
+
+
+class SparseOut(Out):
+    """Response model of an object whose keys are a known set of which only some are present (e.g. the
+    bending modes of a case): every field optional, an absent one left out of the JSON (not null), so
+    the object keeps the shape of the former string-keyed map while a generated client gets named,
+    typed attributes instead of a dict."""
+
+    @model_serializer(mode="wrap")
+    def _drop_absent(self, handler):
+        return {k: v for k, v in handler(self).items() if v is not None}
+
+
+class HealthOut(Out):
+    """``GET /healthz`` (for app.main's route: ``response_model=HealthOut``)."""
+
+    status: str = "ok"
 
 
 class Provenance(Out):

@@ -10,7 +10,7 @@ from typing import Annotated, Literal
 
 from pydantic import Field, model_validator
 
-from app.schemas.common import Out, Provenance, Strict
+from app.schemas.common import Out, Provenance, SparseOut, Strict
 from core.constants import RHO_W, TONNE
 
 Positive = Annotated[float, Field(gt=0)]
@@ -200,6 +200,17 @@ class C2CorrectionOut(Out):
     energy_fmax_c2_05_mn: float | None = None
 
 
+class ModalCoordinatesOut(SparseOut):
+    """Histories of the bending-mode coordinates q_n (eqs 22-30), one list per mode of the case (mode1 to
+    mode5; the modes the case does not have are absent). Same times as ``time_s``."""
+
+    mode1: list[float] | None = None
+    mode2: list[float] | None = None
+    mode3: list[float] | None = None
+    mode4: list[float] | None = None
+    mode5: list[float] | None = None
+
+
 class TimeHistoryOut(Out):
     time_s: list[float]
     normal_force_mn: list[float]
@@ -208,7 +219,8 @@ class TimeHistoryOut(Out):
     pitch_deg: list[float]
     bow_heave_m: list[float]
     surge_velocity_m_s: list[float]
-    modal_coordinates: dict[str, list[float]] = Field(default_factory=dict)
+    modal_coordinates: ModalCoordinatesOut = Field(default_factory=ModalCoordinatesOut,
+                                                   description="bending-mode coordinates by mode (none for a rigid hull)")
     floe_edge_heave_m: list[float] | None = None
     floe_surge_velocity_m_s: list[float] | None = None
 
@@ -217,6 +229,16 @@ class StationHistoryOut(Out):
     x_over_l: float
     shear_mn: list[float]
     moment_mnm: list[float]
+
+
+class DistributionGyradiiOut(Out):
+    """Gyradii (non-dimensional, as ship.pitch_gyradius and ship.waterplane_gyradius) and centroids (x'/L) that the
+    mass and breadth distributions imply (docs/theory.md §3)."""
+
+    mass_gyradius: float
+    mass_centroid_x_over_l: float
+    breadth_gyradius: float
+    breadth_centroid_x_over_l: float
 
 
 class HullGirderOut(Out):
@@ -231,7 +253,7 @@ class HullGirderOut(Out):
     peak_moment_mnm: float
     peak_moment_x_over_l: float
     peak_shear_mn: float
-    distribution_gyradii: dict[str, float] = Field(description="gyradii and centroids the distribution implies")
+    distribution_gyradii: DistributionGyradiiOut = Field(description="gyradii and centroids the distribution implies")
     station_histories: list[StationHistoryOut] = Field(default_factory=list)
 
 

@@ -6,7 +6,7 @@ from typing import Literal
 
 from pydantic import Field
 
-from app.schemas.common import Out, Provenance, Strict
+from app.schemas.common import Out, Provenance, SparseOut, Strict
 from app.schemas.headon import ARCTIC_EXAMPLE, HeadOnRequest
 
 #: largest sample count answered synchronously by POST /api/v1/rules/synthesis (more: job kind rule_synthesis)
@@ -66,21 +66,37 @@ class ErrorPercentOut(Out):
     max: float
 
 
+class RefusalOut(Out):
+    """Samples the exact model refused for one reason (docs/theory.md §10)."""
+
+    reason: str = Field(description="e.g. non_positive, or model:<input> for an input the model cannot represent")
+    count: int
+
+
 class FitOut(Out):
     r2: float = Field(description="r^2 of ln F")
     samples: int = Field(description="samples requested")
     fitted: int = Field(description="samples the model accepted and the fit used")
     refused: int
-    refusals: dict[str, int] = Field(description="refused samples by reason (docs/theory.md §10)")
+    refusals: list[RefusalOut] = Field(description="refused samples, one item per reason (sorted by reason; docs/theory.md §10)")
     rank: int = Field(description="rank of [1, ln t]; below len(terms) + 1 the terms are collinear")
     error_percent: ErrorPercentOut
     error_percent_conservative: ErrorPercentOut = Field(description="the same with coefficient_conservative")
 
 
+class Eq61ExponentsOut(SparseOut):
+    """Eq 61's exponents of the rule's terms that eq 61 has (the others absent)."""
+
+    kappa: float | None = None
+    sin_stem_angle: float | None = None
+    displacement_buoyancy: float | None = None
+    speed_m_s: float | None = None
+
+
 class Eq61ComparisonOut(Out):
     error_percent: ErrorPercentOut = Field(description="eq 61 (one-line formula) against the exact model, same samples")
     in_validity_range_fraction: float = Field(description="share of the samples inside eq 61's stated range")
-    exponents: dict[str, float] = Field(description="eq 61's exponents of the same terms, where it has them")
+    exponents: Eq61ExponentsOut = Field(description="eq 61's exponents of the same terms, where it has them")
 
 
 class ComparisonOut(Out):

@@ -103,3 +103,81 @@ def test_arctic_and_one_job_through_the_generated_client(generated):
         job = jobs_get.sync(job.id, client=client)
     assert isinstance(job, models.HeadonJob) and isinstance(job.result, models.HeadOnResult)
     assert job.result.fmax_normal_mn == pytest.approx(res.fmax_normal_mn, rel=1e-12)
+
+
+#: generated models that still hold a string-keyed map (``additional_properties``), each with why it stays
+MAPS_ALLOWED = {
+    "ErrorItem": "4xx error item: the extra keys pydantic puts in a validation error (app/errors.py); not a result",
+    "ErrorResponse": "the 4xx body (app/errors.py); not a result",
+    "RuleSynthesisRequestRanges": "keys are the API paths of the sampled inputs (unique short names such as "
+                                  "'kappa' accepted too); values typed RangeSpec",
+    "RuleSynthesisResultRanges": "the request's ranges echoed; values typed RangeSpec",
+    "HealthzResponseHealthz": "GET /healthz is declared in app.main as dict[str, str] (app.schemas.common.HealthOut "
+                              "is the model for it); values typed str",
+}
+#: of those, the maps whose values are untyped (Any)
+ANY_ALLOWED = {"ErrorItem", "ErrorResponse"}
+
+
+def _generated_models(models) -> dict[str, type]:
+    return {n: c for n in dir(models) if isinstance(c := getattr(models, n), type) and hasattr(c, "__attrs_attrs__")}
+
+
+def test_no_generated_input_or_result_model_is_an_untyped_or_unlisted_map(generated):
+    """Every generated model's fields are named and typed: no field is a dict, no model is a
+    string-keyed map (additional_properties) except the listed ones, and only the 4xx error models
+    hold values of type Any."""
+    models = importlib.import_module("fmax_client.models")
+    maps, any_maps, dict_fields = set(), set(), []
+    for name, cls in _generated_models(models).items():
+        for field, hint in _hints(cls).items():
+            if field == "additional_properties":
+                maps.add(name)
+                if typing.get_args(hint)[1] is typing.Any:
+                    any_maps.add(name)
+            elif any(typing.get_origin(a) is dict or a is dict for a in (hint, *typing.get_args(hint))):
+                dict_fields.append((name, field, hint))
+    assert maps <= set(MAPS_ALLOWED), sorted(maps - set(MAPS_ALLOWED))
+    assert any_maps <= ANY_ALLOWED, sorted(any_maps - ANY_ALLOWED)
+    assert dict_fields == []
+
+
+def test_former_result_maps_are_typed_models(generated):
+    """modal_coordinates, distribution_gyradii, eq 61's exponents and the refusals (dict[str, ...] before
+    issue 13) are typed models or lists of typed items in the generated client."""
+    models = importlib.import_module("fmax_client.models")
+
+    def has(cls, field, target):
+        args = typing.get_args(hint := _hints(cls)[field]) or (hint,)
+        return target in args or any(target in typing.get_args(a) for a in args)
+
+    assert has(models.TimeHistoryOut, "modal_coordinates", models.ModalCoordinatesOut)
+    assert has(models.HullGirderOut, "distribution_gyradii", models.DistributionGyradiiOut)
+    assert has(models.Eq61ComparisonOut, "exponents", models.Eq61ExponentsOut)
+    assert has(models.FitOut, "refusals", models.RefusalOut)
+
+
+@pytest.mark.parametrize("modes", [0, 1, 3])
+def test_modal_coordinates_keep_their_json_shape_and_parse_typed(generated, modes):
+    """The JSON still has one key per bending mode of the case (mode1 ... modeN, none for a rigid hull,
+    no nulls for the others), each a history on the time_s points; the generated client reads them as
+    attributes."""
+    pkg, tc = generated
+    models = importlib.import_module("fmax_client.models")
+    ship = {**ARCTIC_EXAMPLE["ship"], "bending_modes": modes}
+    if modes == 0:
+        ship = {**ship, "hull_stiffness_lambda": None, "bending_modes": None}
+    body = {**ARCTIC_EXAMPLE, "ship": ship}
+    r = tc.post("/api/v1/headon", json=body)
+    assert r.status_code == 200, r.text
+    th = r.json()["time_history"]
+    assert sorted(th["modal_coordinates"]) == [f"mode{n}" for n in range(1, modes + 1)]
+    assert all(len(v) == len(th["time_s"]) for v in th["modal_coordinates"].values())
+    gy = r.json()["hull_girder"]["distribution_gyradii"]
+    assert sorted(gy) == ["breadth_centroid_x_over_l", "breadth_gyradius", "mass_centroid_x_over_l", "mass_gyradius"]
+    res = models.HeadOnResult.from_dict(r.json())
+    mc = res.time_history.modal_coordinates
+    for n in range(1, 6):
+        value = getattr(mc, f"mode{n}")
+        assert (value == th["modal_coordinates"][f"mode{n}"]) if n <= modes else not isinstance(value, list)
+    assert res.hull_girder.distribution_gyradii.mass_gyradius == gy["mass_gyradius"]
