@@ -14,13 +14,12 @@ from app.jobs.study_kinds import run_headon_sweep
 from app.schemas.headon import ARCTIC_EXAMPLE, HeadOnRequest
 from app.schemas.sweep import HeadOnSweepRequest
 from app.services.headon import headon
-from core.studies.sweep import SWEEP_CHUNK
+from core.studies.sweep import MODAL_CHUNK, MODAL_SHARE
 from tests.app.test_jobs import service, wait
 
-#: 400 x 250 = 10^5 cases (25 chunks, seconds of work in a pool worker) from a small body
+#: 400 x 250 = 10^5 cases (7 + 25 chunks, seconds of work in a pool worker) from a small body
 BIG = {"case": ARCTIC_EXAMPLE, "parameter": "speed_kn", "values": np.linspace(1.0, 12.0, 400).tolist(),
        "parameter2": "ice.kappa", "values2": np.linspace(0.05, 1.0, 250).tolist()}
-N_CHUNKS = -(-400 * 250 // SWEEP_CHUNK)
 
 
 class Asks:
@@ -35,15 +34,16 @@ class Asks:
 
 
 def test_headon_sweep_kind_reports_progress_per_chunk_and_stops_at_the_hook():
-    """True at the 4th ask: three chunks computed, the cancelled marker; progress 0, then after each
-    chunk 0.95 x (cases done / cases) (the last 5 % are the result lists)."""
+    """True at the 4th ask: three chunks (of the roots, core.studies.sweep.MODAL_CHUNK cases each)
+    computed, the cancelled marker; progress 0, then after each chunk 0.95 x the sweep's fraction
+    (MODAL_SHARE x cases done / cases; the last 5 % of the job are the result lists)."""
     req = HeadOnSweepRequest.model_validate(BIG)
     seen = []
     hook = Asks(4)
     assert run_headon_sweep(req, seen.append, hook) == {"cancelled": True}
     assert hook.n == 4
     n = 400 * 250
-    assert seen == pytest.approx([0.0] + [0.95 * min(n, k * SWEEP_CHUNK) / n for k in (1, 2, 3)], rel=1e-15)
+    assert seen == pytest.approx([0.0] + [0.95 * MODAL_SHARE * k * MODAL_CHUNK / n for k in (1, 2, 3)], rel=1e-15)
 
 
 def test_headon_sweep_kind_with_a_hook_that_never_fires_gives_the_sync_numbers():

@@ -98,17 +98,19 @@ def server(tmp_path_factory):
 
 @pytest.fixture
 def chunk_log(monkeypatch):
-    """(start, end) monotonic times of every sweep chunk computed in this process."""
+    """(start, end) monotonic times of every sweep chunk (roots or peak search) computed in this process."""
     log: list[tuple[float, float]] = []
-    inner = core_sweep._sweep_chunk
 
-    def recorded(*a, **k):
-        t0 = time.monotonic()
-        out = inner(*a, **k)
-        log.append((t0, time.monotonic()))
-        return out
+    def recorder(inner):
+        def recorded(*a, **k):
+            t0 = time.monotonic()
+            out = inner(*a, **k)
+            log.append((t0, time.monotonic()))
+            return out
+        return recorded
 
-    monkeypatch.setattr(core_sweep, "_sweep_chunk", recorded)
+    for name in ("_modal_chunk", "_peak_chunk"):
+        monkeypatch.setattr(core_sweep, name, recorder(getattr(core_sweep, name)))
     return log
 
 
@@ -120,12 +122,13 @@ def wait_until(pred, timeout_s: float = 10.0):  # a hang guard, not a speed chec
 
 
 def test_sweep_over_the_timeout_answers_503_and_stops_computing(server, chunk_log, caplog):
-    """A 10^5-point sweep (25 chunks, seconds of work) with FMAX_REQUEST_TIMEOUT_S = 1 s: the client
+    """A 10^5-point sweep (7 + 25 chunks, seconds of work) with FMAX_REQUEST_TIMEOUT_S = 1 s: the client
     gets 503 within timeout + 1.5 s (tolerance: a loaded 2-core machine); the computation thread
     starts no chunk after the 503 + 1 s and computes fewer than all chunks; the counter goes up by
     exactly one; no 500; the server then answers a small sweep with 200."""
     route = "/api/v1/headon/sweep"
-    n_chunks = -(-len(BIG_SWEEP["values"]) // core_sweep.SWEEP_CHUNK)
+    n = len(BIG_SWEEP["values"])
+    n_chunks = -(-n // core_sweep.MODAL_CHUNK) + -(-n // core_sweep.SWEEP_CHUNK)
     before, errors_before = cancelled_count(route), requests_count(route, "500")
     body = httpx.Request("POST", "/", json=BIG_SWEEP).content  # encoded before the clock starts
     with caplog.at_level(logging.ERROR):

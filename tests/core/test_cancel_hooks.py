@@ -1,9 +1,10 @@
 """The cooperative-cancel hooks of core (issue 13): ``should_cancel`` of the analytical sweep (between
 chunks), the floe-size study (through the sweep) and the numerical ram (every CANCEL_POLL_STEPS RK4
-steps or adaptive right-hand-side evaluations). Chunking must not change a number: chunked sweeps
-are compared with one vectorised call (tolerance 1e-14 relative: the batched eigen-solve of the
-consistent modes may round differently by batch length, by 1 ulp; observed <= 6e-16). A hook that
-never fires changes nothing (bitwise). M.V. ARCTIC from tests.conftest."""
+steps or adaptive right-hand-side evaluations). Chunking must not change a number: the sweep is
+compared with core.headon.analytical.fmax_batch, one vectorised call (bitwise with the default
+chunks, which group the peak search as find_peak does; 1e-14 relative with other chunks: the batched
+solve may round differently by batch length, by 1 ulp). A hook that never fires changes nothing
+(bitwise). M.V. ARCTIC from tests.conftest."""
 
 from __future__ import annotations
 
@@ -13,12 +14,12 @@ import numpy as np
 import pytest
 
 import core.studies.sweep as core_sweep
-from core.headon.analytical import CrushingLaw
+from core.headon.analytical import CrushingLaw, fmax_batch
 from core.headon.numerical import PressureLaw, RamCancelled, simulate_ram, simulate_ram_batch
 from core.headon.numerical.limits import CANCEL_POLL_STEPS
 from core.headon.system import FloeParams
 from core.studies.floe_size import FloeSizeDistribution, floe_size_design_force
-from core.studies.sweep import SweepCancelled, headon_sweep
+from core.studies.sweep import MODAL_SHARE, SweepCancelled, headon_sweep
 from tests.conftest import arctic
 
 RNG = np.random.default_rng(13)
@@ -36,14 +37,22 @@ def _cases():
 CASES = _cases()
 
 
+def _reference(params, mass_distribution):
+    """fmax_batch (one call): Fmax, its time, contact end, and the frequencies in ascending order."""
+    system, modal, peak = fmax_batch(params, mass_distribution=mass_distribution)
+    return {"fmax_n": peak.fmax_n, "time_of_max_s": peak.time_of_max_s, "contact_end_s": peak.contact_end_s,
+            "fmax_vertical_n": system.g_mu1 * peak.fmax_n, "frequency_hz": np.sort(modal.omega_j, axis=1) / (2 * np.pi)}
+
+
 @pytest.mark.parametrize("case", list(CASES))
 @pytest.mark.parametrize("mass_distribution", ["uniform", "consistent"])
-def test_chunked_sweep_equals_one_vectorised_call_to_rounding(case, mass_distribution):
-    one = headon_sweep(CASES[case], mass_distribution=mass_distribution, chunk=10**6)
-    chunked = headon_sweep(CASES[case], mass_distribution=mass_distribution, chunk=64)
-    assert one.keys() == chunked.keys()
-    for k in one:
-        np.testing.assert_allclose(chunked[k], one[k], rtol=1e-14, atol=0.0, err_msg=k)
+def test_chunked_sweep_equals_one_fmax_batch_call(case, mass_distribution):
+    ref = _reference(CASES[case], mass_distribution)
+    default = headon_sweep(CASES[case], mass_distribution=mass_distribution)
+    small = headon_sweep(CASES[case], mass_distribution=mass_distribution, chunk=64, modal_chunk=50)
+    for k in ref:
+        assert np.array_equal(default[k], ref[k]), k
+        np.testing.assert_allclose(small[k], ref[k], rtol=1e-14, atol=0.0, err_msg=k)
 
 
 def test_chunked_law_only_sweep_equals_one_call_to_rounding():
@@ -51,35 +60,52 @@ def test_chunked_law_only_sweep_equals_one_call_to_rounding():
     law = CrushingLaw(c1_pa=RNG.uniform(1e6, 6e6, N), c2=0.3)
     params = arctic()
     one = headon_sweep(params, crushing=law, chunk=10**6)
-    chunked = headon_sweep(params, crushing=law, chunk=64)
+    chunked = headon_sweep(params, crushing=law, chunk=64, modal_chunk=50)
     assert chunked["c2_factor"].shape == (N,)
     for k in one:
         np.testing.assert_allclose(chunked[k], one[k], rtol=1e-14, atol=0.0, err_msg=k)
 
 
-def test_sweep_polls_before_each_chunk_and_stops_at_the_first_true(monkeypatch):
-    """The hook is asked before chunk 1, 2, 3; True at the third ask: two chunks computed, SweepCancelled,
-    progress reported after each computed chunk (64/197, 128/197)."""
-    computed, asked, seen = [], [], []
-    inner = core_sweep._sweep_chunk
-    monkeypatch.setattr(core_sweep, "_sweep_chunk", lambda *a, **k: computed.append(1) or inner(*a, **k))
+def _counting(monkeypatch):
+    computed = []
+    for name in ("_modal_chunk", "_peak_chunk"):
+        inner = getattr(core_sweep, name)
+        monkeypatch.setattr(core_sweep, name, lambda *a, _n=name, _f=inner, **k: computed.append(_n) or _f(*a, **k))
+    return computed
+
+
+@pytest.mark.parametrize("k, computed_before_stop", [
+    (1, []),
+    (2, ["_modal_chunk"]),
+    (4, ["_modal_chunk", "_peak_chunk", "_peak_chunk"]),
+])
+def test_sweep_polls_before_each_chunk_and_stops_at_the_first_true(monkeypatch, k, computed_before_stop):
+    """One roots chunk (all 197 cases), then peak chunks of 64: the hook is asked before each chunk; True
+    at the k-th ask raises SweepCancelled with only the chunks before it computed; progress after each
+    computed chunk: MODAL_SHARE, then MODAL_SHARE + (1 - MODAL_SHARE) x cases done / cases."""
+    computed, asked, seen = _counting(monkeypatch), [], []
 
     def hook():
         asked.append(1)
-        return len(asked) >= 3
+        return len(asked) >= k
 
     with pytest.raises(SweepCancelled):
         headon_sweep(CASES["speed_and_stiffness"], chunk=64, should_cancel=hook, progress=seen.append)
-    assert len(asked) == 3 and len(computed) == 2
-    assert seen == [64 / N, 128 / N]
+    assert len(asked) == k and computed == computed_before_stop
+    expected = [MODAL_SHARE, MODAL_SHARE + (1 - MODAL_SHARE) * 64 / N, MODAL_SHARE + (1 - MODAL_SHARE) * 128 / N]
+    assert seen == pytest.approx(expected[: len(computed)], rel=1e-15)
 
 
-def test_sweep_with_a_hook_that_never_fires_gives_the_same_numbers_and_full_progress():
+def test_sweep_with_a_hook_that_never_fires_gives_the_same_numbers_and_full_progress(monkeypatch):
     seen = []
     ref = headon_sweep(CASES["speed_and_stiffness"], chunk=64)
+    computed = _counting(monkeypatch)
     got = headon_sweep(CASES["speed_and_stiffness"], chunk=64, should_cancel=lambda: False, progress=seen.append)
     assert all(np.array_equal(ref[k], got[k]) for k in ref)
-    assert seen == [64 / N, 128 / N, 192 / N, 1.0]
+    assert computed == ["_modal_chunk"] + ["_peak_chunk"] * 4
+    assert seen == pytest.approx([MODAL_SHARE] + [MODAL_SHARE + (1 - MODAL_SHARE) * c / N for c in (64, 128, 192, N)],
+                                 rel=1e-15)
+    assert seen[-1] == 1.0
 
 
 def test_floe_size_study_stops_at_its_hook():
