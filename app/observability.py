@@ -30,9 +30,9 @@ LATENCY = Histogram(
 )
 QUEUE_DEPTH = Gauge("fmax_job_queue_depth", "jobs waiting (queued) in the job store", registry=REGISTRY)
 RUNNING_JOBS = Gauge("fmax_jobs_running", "jobs running", registry=REGISTRY)
-REQUESTS_CANCELLED = Counter("fmax_requests_cancelled_total",
-                    "synchronous computations stopped at their request deadline (FMAX_REQUEST_TIMEOUT_S)",
-                    ["route"], registry=REGISTRY)
+REQUESTS_CANCELLED = Counter(
+    "fmax_requests_cancelled_total", "synchronous computations stopped at their request deadline (FMAX_REQUEST_TIMEOUT_S)",
+    ["route"], registry=REGISTRY)
 
 log = logging.getLogger("fmax.access")
 

@@ -34,8 +34,9 @@ def check_headon_sweep(req: HeadOnSweepRequest) -> None:
 
 
 def run_headon_sweep(req: HeadOnSweepRequest, progress, should_cancel) -> dict:
-    """The sweep in chunks of core.studies.sweep.SWEEP_CHUNK cases: progress after each, the stop flag
-    polled before each (a DELETE frees the worker within a chunk, about 0.2 s)."""
+    """The sweep in chunks (core.studies.sweep: roots 16384 cases, peak search 4096 cases at a time):
+    progress after each, the stop flag polled before each (a DELETE frees the worker within a chunk
+    and a stop-flag poll, well under a second)."""
     from app.services.headon import sweep
     from core.studies.sweep import SweepCancelled
 

@@ -175,8 +175,7 @@ def test_each_long_sync_service_stops_at_an_expired_request_deadline(endpoint):
         "numerical_adaptive": lambda: numerical.numerical(NumericalRequest.model_validate(NUMERICAL_EXAMPLE)),
         "synthesis": lambda: synthesis.synthesize_sync(RuleSynthesisRequest.model_validate({**RULE_SYNTHESIS_EXAMPLE, "samples": 64})),
     }
-    with deadline.deadline(0.0) as d:
-        with pytest.raises(deadline.CANCELLED):
-            calls[endpoint]()
+    with deadline.deadline(0.0) as d, pytest.raises(deadline.CANCELLED):
+        calls[endpoint]()
     assert d.polls >= 1
     assert isinstance(calls[endpoint](), dict)

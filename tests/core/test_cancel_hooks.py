@@ -15,7 +15,12 @@ import pytest
 
 import core.studies.sweep as core_sweep
 from core.headon.analytical import CrushingLaw, fmax_batch
-from core.headon.numerical import PressureLaw, RamCancelled, simulate_ram, simulate_ram_batch
+from core.headon.numerical import (
+    PressureLaw,
+    RamCancelled,
+    simulate_ram,
+    simulate_ram_batch,
+)
 from core.headon.numerical.limits import CANCEL_POLL_STEPS
 from core.headon.system import FloeParams
 from core.studies.floe_size import FloeSizeDistribution, floe_size_design_force
