@@ -196,7 +196,8 @@ def result_dict(req: RuleSynthesisRequest, res: SynthesisResult) -> dict:
         "coefficient_conservative": res.coefficient_conservative, "conservative_quantile": res.conservative_quantile,
         "formula": res.formula, "formula_html": formula_html(req.target, res.terms, res.coefficient, res.exponents),
         "fit": {"r2": res.r2, "samples": res.samples, "fitted": res.fitted, "refused": res.refused,
-                "refusals": dict(res.refusals), "rank": res.rank, "error_percent": _errors(res.error_percent),
+                "refusals": [{"reason": k, "count": int(v)} for k, v in sorted(res.refusals.items())],
+                "rank": res.rank, "error_percent": _errors(res.error_percent),
                 "error_percent_conservative": _errors(res.error_percent_conservative)},
         "comparison": {"eq61": eq61}, "sampling": res.sampling, "seed": res.seed,
         "ranges": {k: v.model_dump() for k, v in req.ranges.items()}, "warnings": list(res.warnings),
@@ -224,8 +225,11 @@ def synthesize(req: RuleSynthesisRequest, progress=None, cancel=None) -> dict:
 
 
 def synthesize_sync(req: RuleSynthesisRequest) -> dict:
+    """The synchronous endpoint: held to the sample limit, stopped at the request deadline (app.deadline)."""
+    from app import deadline
+
     check_sync(req)
-    return synthesize(req)
+    return synthesize(req, cancel=deadline.should_cancel())
 
 
 def sample_table(req: RuleSynthesisRequest, si: SynthesisInputs, res: SynthesisResult, *, max_rows: int = 20000) -> dict:
