@@ -23,6 +23,7 @@ from app.errors import (COMMON_RESPONSES, HANDLED, arithmetic_handler, http_exce
                         physical_input_handler)
 from app.jobs.registry import kind_names
 from app.observability import ObservabilityMiddleware, configure_logging, metrics_response
+from app.schemas.common import HealthOut
 from app.settings import get_settings
 from app.web import jobs as web_jobs
 from app.web import routes as web_routes
@@ -81,8 +82,8 @@ def create_app() -> FastAPI:
     app.include_router(web_cases.router)
     app.mount(STATIC_URL, static_files(), name="web_static")  # the pages' CSS and JS (app/web/static)
 
-    @app.get("/healthz", operation_id="healthz", tags=["service"])
-    def healthz() -> dict[str, str]:
+    @app.get("/healthz", operation_id="healthz", tags=["service"], response_model=HealthOut)
+    def healthz() -> dict:
         return {"status": "ok"}
 
     @app.get("/metrics", operation_id="metrics", tags=["service"], include_in_schema=True,

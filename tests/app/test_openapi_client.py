@@ -112,8 +112,6 @@ MAPS_ALLOWED = {
     "RuleSynthesisRequestRanges": "keys are the API paths of the sampled inputs (unique short names such as "
                                   "'kappa' accepted too); values typed RangeSpec",
     "RuleSynthesisResultRanges": "the request's ranges echoed; values typed RangeSpec",
-    "HealthzResponseHealthz": "GET /healthz is declared in app.main as dict[str, str] (app.schemas.common.HealthOut "
-                              "is the model for it); values typed str",
 }
 #: of those, the maps whose values are untyped (Any)
 ANY_ALLOWED = {"ErrorItem", "ErrorResponse"}
