@@ -59,3 +59,17 @@ def test_bad_numerical_input_is_422(body, loc):
     r = client.post("/api/v1/headon/numerical", json=body)
     assert r.status_code == 422, r.text
     assert any(tuple(d["loc"])[: len(loc)] == loc for d in r.json()["detail"]), r.json()
+
+
+def test_tiny_ship_with_c2_near_zero_answers_422_not_500():
+    """Found by the schemathesis run: brentq's bracket failed on rounding in the reload search
+    (tests/core/test_numerical_reload_bracket.py); the case now runs into the step budget, a 422 at dt_s."""
+    body = {"ship": {"length_m": 10.0, "displacement_t": 2.5, "waterplane_area_m2": 2.5, "stem_angle_deg": 30,
+                     "waterline_angle_deg": 30, "added_mass_surge": 0.25, "added_mass_heave": 0.85,
+                     "pitch_gyradius": 0.83, "waterplane_gyradius": 0.95, "hull_stiffness_lambda": 25,
+                     "bending_modes": 1, "mass_distribution": "consistent"},
+            "ice": {"pressure_c1_mpa": 0.5, "pressure_exponent_c2": 0.0025, "friction": 0.1},
+            "speed_kn": 4, "crushing": "irreversible"}
+    r = client.post("/api/v1/headon/numerical", json=body)
+    assert r.status_code == 422, r.text
+    assert r.json()["detail"][0]["loc"][-1] == "dt_s"

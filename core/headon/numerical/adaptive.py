@@ -35,10 +35,22 @@ def _first_crossing(sol, s, kk: int, t0: float, t1: float, level: float) -> floa
     if above.size == 0:
         return None
     i = int(above[0])
-    t_lo = float(tt[i - 1]) if i > 0 else t0
-    if t_lo >= float(tt[i]):
+    t_lo, t_hi = (float(tt[i - 1]) if i > 0 else t0), float(tt[i])
+    if t_lo >= t_hi:
         return None
-    return float(brentq(lambda t: float(s @ sol.sol(t)[:kk]) - level, t_lo, float(tt[i]), xtol=1e-15, rtol=1e-15))
+
+    def excess(t: float) -> float:
+        return float(s @ sol.sol(t)[:kk]) - level
+
+    # The samples above came from one batched evaluation; the scalar one brentq uses can differ from it by
+    # rounding (1e-17 m), so the bracket is checked with the scalar function: a sample that is only
+    # just above the level is the crossing itself, and a bracket whose low end is already above it
+    # puts the crossing at that end (at the segment's own start: no crossing after it).
+    if excess(t_hi) <= 0.0:
+        return t_hi
+    if excess(t_lo) >= 0.0:
+        return t_lo if t_lo > t0 else None
+    return float(brentq(excess, t_lo, t_hi, xtol=1e-15, rtol=1e-15))
 
 
 class AdaptiveEvaluator:
