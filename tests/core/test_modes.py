@@ -1,0 +1,105 @@
+"""core/headon/modes.py: Simpson weights and the mass-consistent bending modes (docs/theory.md §3, eqs 22-30).
+
+References are independent of the module: the Simpson rule is checked on polynomials whose
+integrals are known exactly; the consistent modes against a Gram-Schmidt done here as a Cholesky
+factorisation of the Gram matrix of {1, x, W_1..W_n} (W_n of eqs 22-27 written out), computed by
+64-point Gauss-Legendre quadrature (exact to rounding for these smooth functions) instead of the
+module's Simpson sums. Tolerances are stated per assertion.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from core.headon.modes import consistent_mode_shapes, simpson_weights, uniform_mode_shape
+
+
+def _roots():
+    out = []
+    for x0 in (4.73, 7.85, 11.0, 14.14, 17.28):
+        x = x0
+        for _ in range(60):
+            x -= (math.cos(x) * math.cosh(x) - 1) / (-math.sin(x) * math.cosh(x) + math.cos(x) * math.sinh(x))
+        out.append(x)
+    return out
+
+
+ROOTS = _roots()
+
+
+def beam_mode(n, x):
+    """W_n(x') of the free-free uniform beam (eqs 22-27), written out."""
+    bl = ROOTS[n - 1]
+    s_n = (math.cosh(bl) - math.cos(bl)) / (math.sinh(bl) - math.sin(bl))
+    x = bl * np.asarray(x, dtype=float)
+    return np.cos(x) + np.cosh(x) - s_n * (np.sin(x) + np.sinh(x))
+
+
+def p2_mass(c, x):
+    u = 2 * np.asarray(x, dtype=float) - 1
+    return 1 + c * 0.5 * (3 * u**2 - 1)
+
+
+def reference_modes(mass, n_modes, x_eval):
+    """Mass-orthonormal modes: Gram-Schmidt of {1, x - 1/2, W_1..W_n} under int_0^1 m f g dx,
+    as L^-1 F with G = L L^T (Cholesky, positive diagonal = Gram-Schmidt's sign convention)."""
+    t, wt = np.polynomial.legendre.leggauss(64)
+    xq, wq = 0.5 * (t + 1), 0.5 * wt
+
+    def funcs(x):
+        return np.stack([np.ones_like(x), x - 0.5] + [beam_mode(n, x) for n in range(1, n_modes + 1)])
+
+    fq = funcs(xq)
+    gram = (fq * wq * mass(xq)) @ fq.T
+    chol = np.linalg.cholesky(gram)
+    return np.linalg.solve(chol, funcs(np.asarray(x_eval, dtype=float)))[2:]
+
+
+@pytest.mark.parametrize("n", [3, 5, 11, 201])
+def test_simpson_weights_integrate_cubics_exactly(n):
+    """Composite Simpson is exact for cubics: int_0^1 x^k dx = 1/(k+1), k = 0..3 (1e-14); the 3-point
+    weights are (1, 4, 1)/6; a quartic is not exact on 3 points (error 1/120 of the rule's h^4 term)."""
+    x = np.linspace(0.0, 1.0, n)
+    w = simpson_weights(n)
+    for k in range(4):
+        assert abs(np.sum(w * x**k) - 1.0 / (k + 1)) < 1e-14
+    if n == 3:
+        np.testing.assert_allclose(w, np.array([1.0, 4.0, 1.0]) / 6.0, rtol=1e-15)
+        assert abs(np.sum(w * x**4) - 0.2) > 1e-3
+
+
+def test_simpson_weights_on_an_even_count_refused():
+    with pytest.raises(ValueError):
+        simpson_weights(4)
+
+
+@pytest.mark.parametrize("c, n_modes", [(0.0, 2), (-0.78, 3), (1.1, 2)])
+def test_consistent_modes_equal_an_independent_gram_schmidt(c, n_modes):
+    """docs/theory.md §3: the consistent modes are W_n Gram-Schmidt-orthonormalised under the mass
+    m/m0 = 1 + c P2 against rigid heave, pitch and the lower modes. Against the Gauss-Legendre/Cholesky
+    reference on a 401-point grid: 1e-7 absolute (|W| <= 2; observed <= 4e-8, from Simpson on this grid).
+    c = 0 (uniform mass) leaves the report's shapes unchanged (same tolerance)."""
+    x = np.linspace(0.0, 1.0, 401)
+    got = consistent_mode_shapes(x, p2_mass(c, x), n_modes)
+    assert got.shape == (1, n_modes, x.size)
+    want = reference_modes(lambda xx: p2_mass(c, xx), n_modes, x)
+    assert np.max(np.abs(got[0] - want)) < 1e-7
+    if c == 0.0:
+        for n in range(1, n_modes + 1):
+            assert np.max(np.abs(got[0, n - 1] - uniform_mode_shape(x, n))) < 1e-7
+    else:  # the mass changes the shapes by far more than the tolerance
+        assert np.max(np.abs(got[0, 0] - uniform_mode_shape(x, 1))) > 1e-2
+
+
+def test_consistent_modes_of_a_batch_are_each_cases_modes():
+    """mass_shape (n_cases, G): case i is the single-shape result for shape i (1e-13)."""
+    x = np.linspace(0.0, 1.0, 101)
+    shapes = np.stack([p2_mass(-0.5, x), p2_mass(0.9, x)])
+    batch = consistent_mode_shapes(x, shapes, 2)
+    assert batch.shape == (2, 2, x.size)
+    for i in range(2):
+        np.testing.assert_allclose(batch[i], consistent_mode_shapes(x, shapes[i], 2)[0], rtol=0, atol=1e-13)
+    assert np.max(np.abs(batch[0] - batch[1])) > 1e-2
