@@ -94,10 +94,15 @@ def test_mode_shape_is_the_uniform_free_free_beam_mode_eqs_22_27():
 
 
 def test_rigid_hull_has_heave_and_pitch_only():
-    """bending_modes = 0: two oscillators (eq 16), no bow mode values, lambda ignored (may be None)."""
+    """bending_modes = 0: two oscillators (eq 16), no bow mode values, lambda ignored (None, or an array
+    of another length that would otherwise broadcast the batch); infinite ice: no floe, C_ix = 0 and the
+    floe surge gain is 0 for every case."""
     s = build_system(arctic(bending_modes=0, hull_stiffness_lambda=None))
     assert s.labels == ("heave", "pitch") and s.omega2.shape == (1, 2) and s.mode_bow_value.shape == (1, 0)
     assert s.n_cases == 1 and s.index("pitch") == 1
+    assert s.floe_surge_gain.shape == (1,) and s.floe_surge_gain[0] == 0.0 and s.c_ix[0] == 0.0
+    s3 = build_system(arctic(bending_modes=0, hull_stiffness_lambda=np.array([5.0, 25.0, 60.0])))
+    assert s3.n_cases == 1 and s3.omega2.shape == (1, 2)
 
 
 def test_batch_case_i_equals_single_case_i():
@@ -158,6 +163,17 @@ def test_kappa_above_100_refused_and_100_accepted():
     assert e.value.field == "ice"
 
 
+def test_friction_that_makes_g_mu1_exactly_zero_refused_eq13():
+    """The limit G_mu1 > 0 is strict: a vertical stem (beta = pi/2) with mu = cos(b)/sin(b) gives
+    G_mu1 = cos b - mu sin b = 0.0 exactly in floating point, refused."""
+    b = np.pi / 2
+    mu = np.cos(b) / np.sin(b)
+    assert np.cos(b) - mu * np.sin(b) == 0.0
+    with pytest.raises(PhysicalInputError) as e:
+        build_system(arctic(stem_angle_rad=b, friction=mu))
+    assert e.value.field == "ice.friction"
+
+
 def test_friction_that_stops_the_ride_up_refused_eq13():
     """G_mu1 = cos b - mu sin b must be > 0 (eq 13): at beta 30 deg, mu = cot(30 deg) + 1e-6 is refused
     (and only one case of a batch needs to fail); mu just below cot b is accepted."""
@@ -166,6 +182,12 @@ def test_friction_that_stops_the_ride_up_refused_eq13():
     with pytest.raises(PhysicalInputError) as e:
         build_system(arctic(friction=np.array([0.1, cot + 1e-6])))
     assert e.value.field == "ice.friction"
+
+
+def test_small_thin_floe_accepted():
+    """Positive D and H are the only size limits (eqs 31-37): a 0.9 m floe 0.5 m thick is a valid case."""
+    s = build_system(arctic(floe=FloeParams(diameter_m=0.9, thickness_m=0.5)))
+    assert rel_err(s.omega2[0, s.index("floe")], RHO_W * GRAV / (1.85 * RHO_I * 0.5)) < REL
 
 
 @pytest.mark.parametrize("d, h", [(0.0, 5.0), (100.0, 0.0), (-1.0, 5.0), (100.0, -1.0)])
@@ -179,15 +201,24 @@ def test_floe_edge_factor_not_positive_refused_eq35():
     """G_i = 5 G_mu1 - 4 (H/D) G_mu2 with eq 32's sign turns negative for a thick small floe:
     H/D = 2 at beta 30 deg gives 5*0.816 - 8*0.587 < 0, refused; the printed '+' sign is accepted."""
     build_system(arctic(floe=FloeParams(diameter_m=5.0, thickness_m=10.0, ice_sign=1.0)))
+    # H/D = 1.5: G_i = 5*0.816 - 6*0.587 = 0.56, small but positive: accepted, C_iz = keq G_i cos b / m_iz
+    s = build_system(arctic(floe=FloeParams(diameter_m=4.0, thickness_m=6.0, ice_sign=-1.0)))
+    b = math.radians(30)
+    g_i = 5 * (math.cos(b) - 0.1 * math.sin(b)) - 6 * (math.sin(b) + 0.1 * math.cos(b))
+    assert 0 < g_i < 1
+    assert rel_err(s.gain[0, s.index("floe")], g_i / (1.85 * math.pi * RHO_I * 6.0 * 4.0**2 / 4)) < REL
     with pytest.raises(PhysicalInputError) as e:
         build_system(arctic(floe=FloeParams(diameter_m=5.0, thickness_m=10.0, ice_sign=-1.0)))
     assert e.value.field == "ice.floe"
 
 
 @pytest.mark.parametrize("over", [dict(mass_kg=-38030e3), dict(added_mass_heave=float("nan")),
-                                  dict(waterplane_area_m2=-3900.0)])
+                                  dict(waterplane_area_m2=-3900.0), dict(keq_n_m=-8e6),
+                                  dict(hull_stiffness_lambda=0.0, bending_modes=2)])
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
 def test_non_physical_oscillator_system_refused(over):
-    """A negative mass or waterplane area (negative poles) or a NaN coefficient is refused (field "ship")."""
+    """A negative mass or waterplane area (negative poles), a negative ice stiffness (negative C_k), a
+    hull of zero stiffness (a zero bending pole, eq 29) or a NaN coefficient is refused (field "ship")."""
     with pytest.raises(PhysicalInputError) as e:
         build_system(arctic(**over))
     assert e.value.field == "ship"
