@@ -103,3 +103,13 @@ def test_consistent_modes_of_a_batch_are_each_cases_modes():
     for i in range(2):
         np.testing.assert_allclose(batch[i], consistent_mode_shapes(x, shapes[i], 2)[0], rtol=0, atol=1e-13)
     assert np.max(np.abs(batch[0] - batch[1])) > 1e-2
+
+
+def test_consistent_modes_of_an_asymmetric_mass_equal_an_independent_gram_schmidt():
+    """A tabulated-style mass m/m0 = 0.5 + x' (heavier forward): the pitch function x - 1/2 is no longer
+    orthogonal to heave under this mass, so the rigid basis itself needs the Gram-Schmidt step. Against
+    the Gauss-Legendre/Cholesky reference on 401 points: 1e-7 absolute."""
+    x = np.linspace(0.0, 1.0, 401)
+    got = consistent_mode_shapes(x, 0.5 + x, 3)
+    want = reference_modes(lambda xx: 0.5 + xx, 3, x)
+    assert np.max(np.abs(got[0] - want)) < 1e-7
