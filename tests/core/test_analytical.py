@@ -43,6 +43,7 @@ def test_histories_satisfy_the_indentation_law_eq3_and_the_surge_momentum_eq12(o
     h = sol.history(4001)
     t = h["time_s"]
     assert t[0] == 0.0 and t[-1] == sol.contact_duration_s and t.size == 4001
+    assert sol.history()["time_s"].size == 201  # the default resolution
     f = h["normal_force_n"]
     g1, g2 = _g(p)
     np.testing.assert_allclose(h["vertical_force_n"], g1 * f, rtol=1e-12, atol=1e-9)
@@ -115,8 +116,9 @@ def test_crushing_law_gives_the_eq70_correction_and_the_energy_method_eqs_65_69(
     assert sol.c2_law_exponent == c2
     assert sol.one_line_in_validity_range == linear
     assert len(sol.warnings) == (0 if linear else 2)
-    if not linear:
-        assert "eq 61" in sol.warnings[0] and "C2 != 0.5" in sol.warnings[1]
+    if not linear:  # whole sentences: they are shown to the user as they are
+        assert sol.warnings[0].startswith("eq 61 is used outside") and sol.warnings[0].endswith("C2 = 0.5)")
+        assert sol.warnings[1].startswith("C2 != 0.5: the analytical") and sol.warnings[1].endswith("applies eq 70")
 
 
 def test_c2_within_1e_12_of_a_half_counts_as_linear():
@@ -126,7 +128,8 @@ def test_c2_within_1e_12_of_a_half_counts_as_linear():
 
 def test_finite_floe_is_outside_eq61s_range_and_warns():
     sol = solve_headon(arctic(kappa=0.2, floe=FloeParams(300.0, 5.0)), mass_distribution="uniform")
-    assert not sol.one_line_in_validity_range and len(sol.warnings) == 1 and "infinite ice" in sol.warnings[0]
+    assert not sol.one_line_in_validity_range and len(sol.warnings) == 1
+    assert sol.warnings[0].startswith("eq 61 is used outside") and "infinite ice" in sol.warnings[0]
 
 
 def test_kappa_outside_eq61_range_warns():

@@ -151,12 +151,39 @@ def test_batched_moment_on_other_stations_interpolates_the_modes():
             assert abs(_at(amp[0], om, t, int(round(xs * 100))) - m_ref) < 2e-5 * sol.envelope.peak_moment_nm
 
 
-def _batch(kappas, r_th):
+def _batch(kappas, r_th, **over):
     from core.headon.analytical import fmax_batch
 
-    p = arctic(kappa=np.asarray(kappas), pitch_gyradius=np.asarray(r_th), bending_modes=1)
+    p = arctic(kappa=np.asarray(kappas), pitch_gyradius=np.asarray(r_th), bending_modes=1, **over)
     _, modal, peak = fmax_batch(p, mass_distribution="consistent")
     return p, modal, peak
+
+
+SHIPS = dict(length_m=np.array([196.6, 120.0]), mass_kg=np.array([38030e3, 9e6]),
+             waterplane_area_m2=np.array([3900.0, 1500.0]), added_mass_heave=np.array([0.85, 0.6]))
+
+
+def _ship(i):
+    return {k: float(v[i]) for k, v in SHIPS.items()}
+
+
+@pytest.mark.parametrize("same_modes", [True, False])
+def test_batched_moment_of_different_ships_equals_each_single_case(same_modes):
+    """Two ships of different L, M, Awp and dz in one batch: case i's amplitudes equal the one-case batch's
+    (1e-9 of the largest), on the shared-shape path (same R_th, 1-D shapes) and on the general path
+    (different R_th, per-case 2-D shapes)."""
+    x = station_grid(201)
+    r = [0.83, 0.83] if same_modes else [0.83, 1.1]
+    p, modal, _ = _batch([0.3, 0.9], r, **SHIPS)
+    ms = consistent_shape(x, 0.83, "r") if same_modes else np.stack([consistent_shape(x, ri, "r") for ri in r])
+    bs = consistent_shape(x, 0.95, "r")
+    amp = girder_moment_amplitudes_batch(modal, x, ms, bs, p.length_m, p.mass_kg, p.added_mass_heave,
+                                         p.waterplane_area_m2)
+    for i, k in enumerate((0.3, 0.9)):
+        p1, m1, _ = _batch([k], [r[i]], **_ship(i))
+        one = girder_moment_amplitudes_batch(m1, x, ms if same_modes else ms[i], bs, p1.length_m, p1.mass_kg,
+                                             p1.added_mass_heave, p1.waterplane_area_m2)
+        assert np.max(np.abs(amp[i] - one[0])) < 1e-9 * np.max(np.abs(one)), i
 
 
 def test_batched_moment_of_cases_with_different_modes_equals_each_single_case():
