@@ -176,6 +176,7 @@ def test_mass_distribution_selects_the_modes_and_the_girder_distribution():
     assert con.distribution_properties["breadth"]["gyradius"] == pytest.approx(1.1, abs=1e-3)
     uni = solve_headon(p, mass_distribution="uniform")
     assert uni.distribution.kind == "uniform" and uni.system.mode_shapes is None and uni.params is p
+    assert uni.girder.x_over_l.size == 201 and solve_headon(p).params.mode_grid.size == 201  # default stations
     assert uni.distribution_properties["mass"]["gyradius"] == pytest.approx(1.0, abs=1e-3)
 
 
@@ -192,6 +193,7 @@ def test_with_mode_mass_shape_wiring():
     with pytest.raises(PhysicalInputError) as e:
         with_mode_mass_shape(arctic(bending_modes=1, waterplane_gyradius=1.5), "consistent")
     assert e.value.field == "ship.waterplane_gyradius"
+    assert with_mode_mass_shape(p, "consistent").mode_grid.size == 201  # default stations
     tab = with_mode_mass_shape(p, "tabulated", table=([0.0, 1.0], [1.0, 3.0], [1.0, 1.0]), n_stations=11)
     x = station_grid(11)
     # m = 1 + 2 x' scaled to unit mean (mean 2): (1 + 2 x') / 2
@@ -206,6 +208,9 @@ def test_fmax_batch_equals_single_cases(dist):
     kappas = np.array([0.1, 0.7])
     system, modal, peak = fmax_batch(arctic(kappa=kappas, bending_modes=2, speed_m_s=3 * KNOT), mass_distribution=dist)
     assert (system.mode_shapes is None) == (dist == "uniform")
+    if dist == "uniform":  # fmax_batch's default distribution is the report's uniform one
+        np.testing.assert_array_equal(fmax_batch(arctic(kappa=kappas, bending_modes=2, speed_m_s=3 * KNOT))[2].fmax_n,
+                                      peak.fmax_n)
     for i, k in enumerate(kappas):
         one = solve_headon(arctic(kappa=float(k), bending_modes=2, speed_m_s=3 * KNOT), mass_distribution=dist)
         assert peak.fmax_n[i] == pytest.approx(one.fmax_n, rel=1e-10)
