@@ -53,12 +53,9 @@ def test_histories_satisfy_the_indentation_law_eq3_and_the_surge_momentum_eq12(o
     for n in range(1, p.bending_modes + 1):
         bow = bow + (-1) ** (n + 1) * 2 / math.sqrt(mz) * h[f"mode{n}_coordinate"]
     np.testing.assert_allclose(h["bow_heave_m"], bow, rtol=0, atol=1e-12 * np.max(np.abs(bow)))
-    x_rel = cumulative_trapezoid(h["surge_velocity_m_s"], t, initial=0.0)
-    uz = h["bow_heave_m"]
-    if p.floe is not None:
-        x_rel = x_rel - cumulative_trapezoid(h["floe_surge_velocity_m_s"], t, initial=0.0)
-        uz = uz + h["floe_edge_heave_m"]
-        assert np.all(h["floe_surge_velocity_m_s"][1:] > 0)  # the floe is pushed ahead
+    still = np.zeros_like(t)  # infinite ice does not move
+    x_rel = cumulative_trapezoid(h["surge_velocity_m_s"] - h.get("floe_surge_velocity_m_s", still), t, initial=0.0)
+    uz = h["bow_heave_m"] + h.get("floe_edge_heave_m", still)
     b = p.stem_angle_rad
     f_law = p.keq_n_m * (x_rel * math.sin(b) - uz * math.cos(b))
     assert np.max(np.abs(f_law - f)) < 1e-6 * sol.fmax_n
@@ -116,9 +113,19 @@ def test_crushing_law_gives_the_eq70_correction_and_the_energy_method_eqs_65_69(
     assert sol.c2_law_exponent == c2
     assert sol.one_line_in_validity_range == linear
     assert len(sol.warnings) == (0 if linear else 2)
-    if not linear:  # whole sentences: they are shown to the user as they are
-        assert sol.warnings[0].startswith("eq 61 is used outside") and sol.warnings[0].endswith("C2 = 0.5)")
-        assert sol.warnings[1].startswith("C2 != 0.5: the analytical") and sol.warnings[1].endswith("applies eq 70")
+
+
+def test_nonlinear_crushing_warns_with_the_whole_sentences():
+    """C2 = 0.7: the two warnings, checked whole (start and end): they are shown to the user as they are."""
+    sol = solve_headon(arctic(kappa=0.2), crushing=CrushingLaw(c1_pa=3e6, c2=0.7), mass_distribution="uniform")
+    assert sol.warnings[0].startswith("eq 61 is used outside") and sol.warnings[0].endswith("C2 = 0.5)")
+    assert sol.warnings[1].startswith("C2 != 0.5: the analytical") and sol.warnings[1].endswith("applies eq 70")
+
+
+def test_the_floe_is_pushed_ahead_eq31():
+    """A finite floe moves forward (its surge velocity G_mu2 int F_n / m_ix > 0) once contact starts."""
+    h = solve_headon(arctic(kappa=0.5, floe=FloeParams(200.0, 4.0)), mass_distribution="uniform").history(401)
+    assert np.all(h["floe_surge_velocity_m_s"][1:] > 0) and h["floe_surge_velocity_m_s"][0] == 0.0
 
 
 def test_c2_within_1e_12_of_a_half_counts_as_linear():
@@ -208,11 +215,16 @@ def test_fmax_batch_equals_single_cases(dist):
     kappas = np.array([0.1, 0.7])
     system, modal, peak = fmax_batch(arctic(kappa=kappas, bending_modes=2, speed_m_s=3 * KNOT), mass_distribution=dist)
     assert (system.mode_shapes is None) == (dist == "uniform")
-    if dist == "uniform":  # fmax_batch's default distribution is the report's uniform one
-        np.testing.assert_array_equal(fmax_batch(arctic(kappa=kappas, bending_modes=2, speed_m_s=3 * KNOT))[2].fmax_n,
-                                      peak.fmax_n)
     for i, k in enumerate(kappas):
         one = solve_headon(arctic(kappa=float(k), bending_modes=2, speed_m_s=3 * KNOT), mass_distribution=dist)
         assert peak.fmax_n[i] == pytest.approx(one.fmax_n, rel=1e-10)
         assert peak.time_of_max_s[i] == pytest.approx(one.time_of_max_s, rel=1e-8)
         assert peak.contact_end_s[i] == pytest.approx(one.contact_duration_s, rel=1e-10)
+
+
+def test_fmax_batch_defaults_to_the_reports_uniform_modes():
+    """fmax_batch's default mass distribution is "uniform": no mode shapes, the same Fmax as asked for explicitly."""
+    p = arctic(kappa=np.array([0.1, 0.7]), bending_modes=2)
+    system, _, peak = fmax_batch(p)
+    assert system.mode_shapes is None
+    np.testing.assert_array_equal(peak.fmax_n, fmax_batch(p, mass_distribution="uniform")[2].fmax_n)

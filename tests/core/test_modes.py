@@ -60,15 +60,18 @@ def reference_modes(mass, n_modes, x_eval):
 
 @pytest.mark.parametrize("n", [3, 5, 11, 201])
 def test_simpson_weights_integrate_cubics_exactly(n):
-    """Composite Simpson is exact for cubics: int_0^1 x^k dx = 1/(k+1), k = 0..3 (1e-14); the 3-point
-    weights are (1, 4, 1)/6; a quartic is not exact on 3 points (error 1/120 of the rule's h^4 term)."""
+    """Composite Simpson is exact for cubics: int_0^1 x^k dx = 1/(k+1), k = 0..3 (1e-14)."""
     x = np.linspace(0.0, 1.0, n)
     w = simpson_weights(n)
     for k in range(4):
         assert abs(np.sum(w * x**k) - 1.0 / (k + 1)) < 1e-14
-    if n == 3:
-        np.testing.assert_allclose(w, np.array([1.0, 4.0, 1.0]) / 6.0, rtol=1e-15)
-        assert abs(np.sum(w * x**4) - 0.2) > 1e-3
+
+
+def test_simpson_weights_on_3_points_are_1_4_1_over_6():
+    x = np.linspace(0.0, 1.0, 3)
+    w = simpson_weights(3)
+    np.testing.assert_allclose(w, np.array([1.0, 4.0, 1.0]) / 6.0, rtol=1e-15)
+    assert abs(np.sum(w * x**4) - 0.2) > 1e-3  # a quartic is not integrated exactly: the test has teeth
 
 
 def test_simpson_weights_on_an_even_count_refused():
@@ -80,18 +83,26 @@ def test_simpson_weights_on_an_even_count_refused():
 def test_consistent_modes_equal_an_independent_gram_schmidt(c, n_modes):
     """docs/theory.md §3: the consistent modes are W_n Gram-Schmidt-orthonormalised under the mass
     m/m0 = 1 + c P2 against rigid heave, pitch and the lower modes. Against the Gauss-Legendre/Cholesky
-    reference on a 401-point grid: 1e-7 absolute (|W| <= 2; observed <= 4e-8, from Simpson on this grid).
-    c = 0 (uniform mass) leaves the report's shapes unchanged (same tolerance)."""
+    reference on a 401-point grid: 1e-7 absolute (|W| <= 2; observed <= 4e-8, from Simpson on this grid)."""
     x = np.linspace(0.0, 1.0, 401)
     got = consistent_mode_shapes(x, p2_mass(c, x), n_modes)
     assert got.shape == (1, n_modes, x.size)
     want = reference_modes(lambda xx: p2_mass(c, xx), n_modes, x)
     assert np.max(np.abs(got[0] - want)) < 1e-7
-    if c == 0.0:
-        for n in range(1, n_modes + 1):
-            assert np.max(np.abs(got[0, n - 1] - uniform_mode_shape(x, n))) < 1e-7
-    else:  # the mass changes the shapes by far more than the tolerance
-        assert np.max(np.abs(got[0, 0] - uniform_mode_shape(x, 1))) > 1e-2
+
+
+def test_consistent_modes_of_the_uniform_mass_are_the_reports():
+    """c = 0 (uniform mass): the uniform-beam shapes are already mass-orthonormal, so unchanged (1e-7)."""
+    x = np.linspace(0.0, 1.0, 401)
+    got = consistent_mode_shapes(x, np.ones_like(x), 3)
+    for n in (1, 2, 3):
+        assert np.max(np.abs(got[0, n - 1] - uniform_mode_shape(x, n))) < 1e-7
+
+
+def test_a_p2_mass_changes_the_first_mode_by_more_than_the_tolerance():
+    """c = 1.1: the first consistent mode differs from the uniform one by > 1e-2 (so the 1e-7 checks have teeth)."""
+    x = np.linspace(0.0, 1.0, 401)
+    assert np.max(np.abs(consistent_mode_shapes(x, p2_mass(1.1, x), 1)[0, 0] - uniform_mode_shape(x, 1))) > 1e-2
 
 
 def test_consistent_modes_of_a_batch_are_each_cases_modes():
