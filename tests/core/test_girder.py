@@ -231,6 +231,7 @@ def test_envelope_of_known_amplitudes():
     moment's station is where |M| is largest (exact, sin = +-1 on the grid)."""
     amps = GirderAmplitudes(np.array([0.0, 0.5, 1.0]), np.array([[1.0, -2.0, 3.0]]), np.array([[0.5, -4.0, 1.0]]))
     env = envelope(amps, np.array([1.0]), np.linspace(0.0, 2 * np.pi, 1001))
+    assert env.x_over_l is amps.x_over_l
     np.testing.assert_allclose(env.shear_max, [1, 2, 3], rtol=1e-12)
     np.testing.assert_allclose(env.shear_min, [-1, -2, -3], rtol=1e-12)
     np.testing.assert_allclose(env.moment_max, [0.5, 4, 1], rtol=1e-12)
@@ -290,11 +291,12 @@ def test_make_distribution_uniform_consistent_and_tabulated():
     np.testing.assert_allclose(u.breadth_m, b0, rtol=1e-12)
     c = make_distribution("consistent", **kw, n_stations=51)
     x = c.x_over_l
-    assert x.size == 51
+    assert x.size == 51 and c.kind == "consistent"
     np.testing.assert_allclose(c.mass_kg_m, m0 * (1 + 2.5 * (0.81 - 1) * p2(x)), rtol=1e-12)
     np.testing.assert_allclose(c.breadth_m, b0 * (1 + 2.5 * (1.21 - 1) * p2(x)), rtol=1e-12)
     t = make_distribution("tabulated", **kw, table=([0.0, 0.5, 1.0], [1.0, 1.5, 2.0], [2.0, 1.5, 1.0]))
     x = t.x_over_l
+    assert t.kind == "tabulated"
     ms, bs = 4e7 / (1.5 * 200.0), 4000.0 / (1.5 * 200.0)
     assert t.mass_scale == pytest.approx(ms, rel=1e-12) and t.breadth_scale == pytest.approx(bs, rel=1e-12)
     np.testing.assert_allclose(t.mass_kg_m, (1 + x) * ms * 1.8, rtol=1e-12)
