@@ -228,3 +228,17 @@ def test_fmax_batch_defaults_to_the_reports_uniform_modes():
     system, _, peak = fmax_batch(p)
     assert system.mode_shapes is None
     np.testing.assert_array_equal(peak.fmax_n, fmax_batch(p, mass_distribution="uniform")[2].fmax_n)
+
+
+def test_tabulated_distribution_reaches_the_girder_and_the_modes():
+    """mass_distribution="tabulated" with m proportional to 1 + x' (scaled to M, eq 43's m(x) with added mass):
+    the girder's sectional mass is M (1+dz)/L (1 + x')/1.5 and the modes are orthogonalised against the
+    same shape (1 + x')/1.5 on the stations (1e-12)."""
+    p = arctic(kappa=0.3, bending_modes=2)
+    sol = solve_headon(p, mass_distribution="tabulated", table=([0.0, 1.0], [1.0, 2.0], [10.0, 10.0]))
+    x = station_grid(201)
+    assert sol.distribution.kind == "tabulated"
+    np.testing.assert_allclose(sol.distribution.mass_kg_m,
+                               p.mass_kg * (1 + p.added_mass_heave) / p.length_m * (1 + x) / 1.5, rtol=1e-12)
+    np.testing.assert_allclose(sol.params.mode_mass_shape, (1 + x) / 1.5, rtol=1e-12)
+    assert sol.system.mode_shapes is not None

@@ -38,6 +38,7 @@ from tests.conftest import arctic
 from tests.core.test_modes import beam_mode, reference_modes
 
 RHO_W, GRAV = 1025.0, 9.81
+TABLE = ([0.0, 1.0], [1.0, 2.0], [10.0, 10.0])  # x'/L, mass [any unit], breadth [any unit]: scaled to M and Awp
 
 
 def p2(x):
@@ -49,6 +50,9 @@ def shapes_for(p, kind):
     """(mass/m0, breadth/b0, unit-modal-mass mode shapes) as functions of x'/L, written here."""
     if kind == "uniform":
         return (lambda x: np.ones_like(x), lambda x: np.ones_like(x), lambda n, x: beam_mode(n, x))
+    if kind == "tabulated":  # TABLE: m proportional to 1 + x', constant breadth; mean 1 after scaling
+        lin = lambda x: (1 + np.asarray(x, dtype=float)) / 1.5  # noqa: E731
+        return lin, (lambda x: np.ones_like(x)), (lambda n, x: reference_modes(lin, n, x)[n - 1])
     cm, cb = 2.5 * (p.pitch_gyradius**2 - 1), 2.5 * (p.waterplane_gyradius**2 - 1)
     mass = lambda x: 1 + cm * p2(x)  # noqa: E731
     return mass, (lambda x: 1 + cb * p2(x)), (lambda n, x: reference_modes(mass, n, x)[n - 1])
@@ -83,6 +87,7 @@ CASES = {
     "uniform_3_modes_floe": (dict(kappa=0.5, bending_modes=3, floe=FloeParams(300.0, 5.0)), "uniform"),
     "consistent_rigid": (dict(kappa=0.5, bending_modes=0, hull_stiffness_lambda=None, pitch_gyradius=1.1), "consistent"),
     "consistent_2_modes": (dict(kappa=0.3, bending_modes=2, pitch_gyradius=0.9, waterplane_gyradius=1.2), "consistent"),
+    "tabulated_2_modes": (dict(kappa=0.3, bending_modes=2), "tabulated"),
 }
 TIMES = (0.21, 0.5, 0.83)  # fractions of the contact
 STATIONS = (0.0, 0.25, 0.5, 0.8, 1.0)
@@ -98,7 +103,7 @@ def test_girder_shear_and_moment_equal_the_section3_integrals(name):
     at 3 times x 5 stations: uniform 1e-7 of the envelope peak, consistent 2e-5 (the product normalises
     the modes with a trapezoidal sqrt(M (1+dz)) on the grid; observed <= 2e-6)."""
     over, kind = CASES[name]
-    sol = solve_headon(arctic(**over), mass_distribution=kind)
+    sol = solve_headon(arctic(**over), mass_distribution=kind, table=TABLE if kind == "tabulated" else None)
     tol = 1e-7 if kind == "uniform" else 2e-5
     amps, env, om = sol.girder, sol.envelope, sol.modal.omega_j[0]
     for frac in TIMES:
@@ -115,7 +120,7 @@ def test_batched_moment_amplitudes_equal_the_section3_integral(name):
     """girder_moment_amplitudes_batch, on its shared-shape fast path (1-D shapes) and its general path
     (the same shapes given per case, 2-D), equals the reference moment (tolerances as above)."""
     over, kind = CASES[name]
-    sol = solve_headon(arctic(**over), mass_distribution=kind)
+    sol = solve_headon(arctic(**over), mass_distribution=kind, table=TABLE if kind == "tabulated" else None)
     p = sol.params
     x = sol.girder.x_over_l
     mass, breadth, _ = shapes_for(p, kind)
