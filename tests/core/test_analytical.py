@@ -200,6 +200,9 @@ def test_with_mode_mass_shape_wiring():
     with pytest.raises(PhysicalInputError) as e:
         with_mode_mass_shape(arctic(bending_modes=1, waterplane_gyradius=1.5), "consistent")
     assert e.value.field == "ship.waterplane_gyradius"
+    with pytest.raises(PhysicalInputError) as e:
+        with_mode_mass_shape(arctic(bending_modes=1, pitch_gyradius=0.7), "consistent")
+    assert e.value.field == "ship.pitch_gyradius"
     assert with_mode_mass_shape(p, "consistent").mode_grid.size == 201  # default stations
     tab = with_mode_mass_shape(p, "tabulated", table=([0.0, 1.0], [1.0, 3.0], [1.0, 1.0]), n_stations=11)
     x = station_grid(11)

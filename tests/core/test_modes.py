@@ -124,3 +124,13 @@ def test_consistent_modes_of_an_asymmetric_mass_equal_an_independent_gram_schmid
     got = consistent_mode_shapes(x, 0.5 + x, 3)
     want = reference_modes(lambda xx: 0.5 + xx, 3, x)
     assert np.max(np.abs(got[0] - want)) < 1e-7
+
+
+def test_consistent_modes_scale_with_the_mass_as_one_over_its_square_root():
+    """Orthonormal under int m w^2 = 1: doubling the mass (mean 2 instead of 1, m/m0 = 1 + 2 x') divides every
+    mode by sqrt(2) (Gauss-Legendre/Cholesky reference with the same mass, 1e-7 absolute)."""
+    x = np.linspace(0.0, 1.0, 401)
+    got = consistent_mode_shapes(x, 1.0 + 2.0 * x, 3)
+    want = reference_modes(lambda xx: 1.0 + 2.0 * xx, 3, x)
+    assert np.max(np.abs(got[0] - want)) < 1e-7
+    np.testing.assert_allclose(got[0] * np.sqrt(2.0), consistent_mode_shapes(x, 0.5 + x, 3)[0], rtol=0, atol=1e-12)
