@@ -18,8 +18,17 @@ from scipy.integrate import cumulative_trapezoid
 
 from core.constants import KNOT
 from core.errors import PhysicalInputError
-from core.headon.analytical import CrushingLaw, fmax_batch, solve_headon, with_mode_mass_shape
-from core.headon.energy import c2_correction_factor, energy_fmax_n, normal_kinetic_energy_j
+from core.headon.analytical import (
+    CrushingLaw,
+    fmax_batch,
+    solve_headon,
+    with_mode_mass_shape,
+)
+from core.headon.energy import (
+    c2_correction_factor,
+    energy_fmax_n,
+    normal_kinetic_energy_j,
+)
 from core.headon.girder import consistent_shape, station_grid
 from core.headon.one_line import one_line_fmax_n
 from core.headon.system import FloeParams
@@ -216,7 +225,7 @@ def test_fmax_batch_equals_single_cases(dist):
     """fmax_batch with the same mass distribution gives solve_headon's Fmax, time of max and contact end
     per case (1e-10, 1e-8, 1e-10) for cases with bending modes."""
     kappas = np.array([0.1, 0.7])
-    system, modal, peak = fmax_batch(arctic(kappa=kappas, bending_modes=2, speed_m_s=3 * KNOT), mass_distribution=dist)
+    system, _, peak = fmax_batch(arctic(kappa=kappas, bending_modes=2, speed_m_s=3 * KNOT), mass_distribution=dist)
     assert (system.mode_shapes is None) == (dist == "uniform")
     for i, k in enumerate(kappas):
         one = solve_headon(arctic(kappa=float(k), bending_modes=2, speed_m_s=3 * KNOT), mass_distribution=dist)

@@ -51,10 +51,10 @@ def shapes_for(p, kind):
     if kind == "uniform":
         return (lambda x: np.ones_like(x), lambda x: np.ones_like(x), lambda n, x: beam_mode(n, x))
     if kind == "tabulated":  # TABLE: m proportional to 1 + x', constant breadth; mean 1 after scaling
-        lin = lambda x: (1 + np.asarray(x, dtype=float)) / 1.5  # noqa: E731
+        lin = lambda x: (1 + np.asarray(x, dtype=float)) / 1.5
         return lin, (lambda x: np.ones_like(x)), (lambda n, x: reference_modes(lin, n, x)[n - 1])
     cm, cb = 2.5 * (p.pitch_gyradius**2 - 1), 2.5 * (p.waterplane_gyradius**2 - 1)
-    mass = lambda x: 1 + cm * p2(x)  # noqa: E731
+    mass = lambda x: 1 + cm * p2(x)
     return mass, (lambda x: 1 + cb * p2(x)), (lambda n, x: reference_modes(mass, n, x)[n - 1])
 
 
@@ -109,7 +109,7 @@ def test_girder_shear_and_moment_equal_the_section3_integrals(name):
     for frac in TIMES:
         t = frac * sol.contact_duration_s
         for xs in STATIONS:
-            k = int(round(xs * (amps.x_over_l.size - 1)))
+            k = round(xs * (amps.x_over_l.size - 1))
             q_ref, m_ref = reference_q_m(sol, t, xs, kind)
             assert abs(_at(amps.shear, om, t, k) - q_ref) < tol * env.peak_shear_n, (frac, xs)
             assert abs(_at(amps.moment, om, t, k) - m_ref) < tol * env.peak_moment_nm, (frac, xs)
@@ -134,7 +134,7 @@ def test_batched_moment_amplitudes_equal_the_section3_integral(name):
         for frac in TIMES:
             t = frac * sol.contact_duration_s
             for xs in STATIONS:
-                k = int(round(xs * (x.size - 1)))
+                k = round(xs * (x.size - 1))
                 _, m_ref = reference_q_m(sol, t, xs, kind)
                 assert abs(_at(amp[0], om, t, k) - m_ref) < tol * sol.envelope.peak_moment_nm, (m_arg.ndim, frac, xs)
 
@@ -153,7 +153,7 @@ def test_batched_moment_on_other_stations_interpolates_the_modes():
         t = frac * sol.contact_duration_s
         for xs in (0.0, 0.3, 0.7, 1.0):
             _, m_ref = reference_q_m(sol, t, xs, "consistent")
-            assert abs(_at(amp[0], om, t, int(round(xs * 100))) - m_ref) < 2e-5 * sol.envelope.peak_moment_nm
+            assert abs(_at(amp[0], om, t, round(xs * 100)) - m_ref) < 2e-5 * sol.envelope.peak_moment_nm
 
 
 def _batch(kappas, r_th, **over):

@@ -16,7 +16,15 @@ import numpy as np
 import pytest
 
 from core.headon.analytical import solve_headon
-from core.headon.modal import ModalSolution, _force_grid, find_peak, find_roots, h_derivative, h_function, solve_modal
+from core.headon.modal import (
+    ModalSolution,
+    _force_grid,
+    find_peak,
+    find_roots,
+    h_derivative,
+    h_function,
+    solve_modal,
+)
 from core.headon.system import FloeParams, build_system
 from tests.conftest import arctic
 from tests.core.test_headon_residues_vs_ode import ode_force_history

@@ -14,7 +14,11 @@ import math
 import numpy as np
 import pytest
 
-from core.headon.modes import consistent_mode_shapes, simpson_weights, uniform_mode_shape
+from core.headon.modes import (
+    consistent_mode_shapes,
+    simpson_weights,
+    uniform_mode_shape,
+)
 
 
 def _roots():
