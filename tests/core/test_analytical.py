@@ -254,3 +254,11 @@ def test_tabulated_distribution_reaches_the_girder_and_the_modes():
                                p.mass_kg * (1 + p.added_mass_heave) / p.length_m * (1 + x) / 1.5, rtol=1e-12)
     np.testing.assert_allclose(sol.params.mode_mass_shape, (1 + x) / 1.5, rtol=1e-12)
     assert sol.system.mode_shapes is not None
+
+
+def test_fmax_batch_with_a_table_equals_the_single_case():
+    """fmax_batch passes the table on: a tabulated batch gives solve_headon's tabulated Fmax (1e-10)."""
+    table = ([0.0, 1.0], [1.0, 2.0], [10.0, 10.0])
+    _, _, peak = fmax_batch(arctic(kappa=np.array([0.3]), bending_modes=2), mass_distribution="tabulated", table=table)
+    one = solve_headon(arctic(kappa=0.3, bending_modes=2), mass_distribution="tabulated", table=table)
+    assert peak.fmax_n[0] == pytest.approx(one.fmax_n, rel=1e-10)
