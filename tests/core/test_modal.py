@@ -158,20 +158,29 @@ def test_peak_of_a_batch_in_chunks_equals_the_whole_batch():
         np.testing.assert_allclose(x, y, rtol=1e-13)
 
 
-def test_force_grid_equals_the_direct_sine_sum():
-    """_force_grid's recurrence equals sum_j b_j sin(omega_j k dt) on every grid point (1e-12 of max |b|),
-    over more than 64 steps (its restarts), and stops at the first k with F <= 0 in every case."""
+@pytest.mark.parametrize("copies", [1, 5], ids=["2 cases: direct grid", "10 cases: recurrence"])
+def test_force_grid_equals_the_direct_sine_sum(copies):
+    """_force_grid equals sum_j b_j sin(omega_j k dt) on every grid point (1e-12 of max |b|), over more
+    than 64 steps (the recurrence's restarts), for few cases (evaluated directly) and for a batch (the
+    Chebyshev recurrence); k_end is the first k >= 1 with F <= 0 and the grid stops within one check
+    block (16 points, recurrence) or one direct block (128 points) after the last case's end."""
+    from core.headon.modal import _DIRECT_BLOCK, _DIRECT_MAX_CASES, _GRID_CHECK
+
     s = build_system(arctic(kappa=np.array([0.2, 1.0]), bending_modes=3))
     sol = solve_modal(s)
-    dt = 2 * np.pi / sol.omega_j.max(axis=1) / 40
-    f = _force_grid(sol.b_j, sol.omega_j, dt)
+    b, w = np.tile(sol.b_j, (copies, 1)), np.tile(sol.omega_j, (copies, 1))
+    dt = np.tile(2 * np.pi / sol.omega_j.max(axis=1) / 40, copies)
+    rows, k_end = _force_grid(b, w, dt)
+    f = rows.T  # (cases, m)
     k = np.arange(f.shape[1])
-    for i in range(2):
-        direct = np.sin(np.outer(k * dt[i], sol.omega_j[i])) @ sol.b_j[i]
-        assert np.max(np.abs(f[i] - direct)) < 1e-12 * np.abs(sol.b_j[i]).sum()
+    for i in range(b.shape[0]):
+        direct = np.sin(np.outer(k * dt[i], w[i])) @ b[i]
+        assert np.max(np.abs(f[i] - direct)) < 1e-12 * np.abs(b[i]).sum()
     assert f.shape[1] > 64
-    first_nonpos = [int(np.argmax(f[i, 1:] <= 0)) + 1 for i in range(2)]
-    assert f.shape[1] - 1 >= max(first_nonpos) and f.shape[1] - 1 < max(first_nonpos) + 17
+    first_nonpos = np.array([int(np.argmax(f[i, 1:] <= 0)) + 1 for i in range(b.shape[0])])
+    np.testing.assert_array_equal(k_end, first_nonpos)
+    block = _DIRECT_BLOCK if b.shape[0] <= _DIRECT_MAX_CASES else _GRID_CHECK
+    assert f.shape[1] - 1 >= first_nonpos.max() and f.shape[1] - 1 < first_nonpos.max() + block + 1
 
 
 def test_a_force_that_never_returns_to_zero_is_refused():
