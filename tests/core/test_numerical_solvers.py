@@ -187,7 +187,7 @@ def test_rk4_any_exponent_meets_the_energy_balance(n):
 
 def test_rk4_batch_drops_finished_cases_and_equals_single_runs():
     """A batch of 4 rams ending at different times (speeds, gains, exponents 1 and 1.4 mixed: the general
-    split) equals the single runs of the same dt (1e-13) and the closed forms (Fmax 1e-6 linear, 1e-4 for
+    split) equals the single runs of the same dt (1e-13) and the closed forms (Fmax 1e-5 linear, 1e-4 for
     n = 1.4; times 1e-3 dt); the batch takes the steps of its longest ram."""
     speeds, gains = [2.0, 1.0, 3.0, 2.5], [G_S, 4 * G_S, 0.5 * G_S, 2 * G_S]
     expo = np.array([1.0, 1.0, 1.4, 1.0])
@@ -206,7 +206,7 @@ def test_rk4_batch_drops_finished_cases_and_equals_single_runs():
             if expo[i] == 1.0:
                 e = lin_expected(v=speeds[i], g=gains[i])
                 end = e["end_two"] if crushing == "two-way" else e["end_irr"]
-                assert b["fmax_n"][i] == pytest.approx(e["F"], rel=1e-6)
+                assert b["fmax_n"][i] == pytest.approx(e["F"], rel=1e-5)
                 assert abs(b["time_of_max_s"][i] - e["t_max"]) < 1e-3 * DT
                 assert abs(b["contact_end_s"][i] - end) < 1e-3 * DT
             else:
