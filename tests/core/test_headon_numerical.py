@@ -231,18 +231,3 @@ def test_duration_cap_raises(method):
     with pytest.raises(NumericalRamError) as e:
         simulate_ram(arctic(), PressureLaw(c1_pa=C1), method=method, max_time_s=2.0)
     assert e.value.field == "max_time_s"
-
-
-def test_irreversible_ram_reloads_when_a_hull_ripple_passes_d_within_one_step():
-    """M.V. ARCTIC, 1 consistent mode, C1 3.986 MPa (the keq-reproducing value), C2 = 0, 4 kn.
-
-    On the elastic unloading branch the hull mode makes delta pass the reload indentation D and fall back
-    inside one DOP853 step at rtol 1e-9; a level event cannot see that, and the missed reload once lowered
-    Fmax by 1.3e-4 (rtol 1e-8 and 1e-10 did not miss it). Fmax must not depend on rtol beyond 1e-7."""
-    from core.headon.analytical import with_mode_mass_shape
-
-    params = with_mode_mass_shape(arctic(kappa=0.2, speed_m_s=4 * KNOT, hull_stiffness_lambda=25.0, bending_modes=1),
-                                  "consistent")
-    law = PressureLaw(c1_pa=3.98587695451206e6, c2=0.0, elastic_stiffness_n_m=2e10, kind="power")
-    f = [simulate_ram(params, law, crushing="irreversible", n_history=2, rtol=r).fmax_n for r in (1e-8, 1e-9, 1e-10)]
-    assert max(f) / min(f) - 1 < 1e-7

@@ -13,7 +13,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from core.constants import G, RHO_W
+from core.constants import RHO_W, G
 from core.errors import PhysicalInputError
 from core.headon.numerical.contact import (
     crushed_depth_m,
@@ -195,6 +195,16 @@ def test_law_arrays_accepts_the_limits_c2_zero_and_finite_values():
     """C2 = 0 is inside [0, 1); a tiny positive C1 and k_ice are accepted."""
     a, expo, *_ = law_arrays(PressureLaw(c1_pa=1e-3, c2=0.0, elastic_stiffness_n_m=1e-3), arctic(), 1)
     assert expo[0] == 2.0 and a[0] > 0.0
+
+
+def test_law_arrays_are_float_for_integer_inputs():
+    """Integers (as JSON gives them) become float64 arrays: k_ice = 20 GN/m as an int64 would overflow in
+    the n = 2 closed form's k^2 = 4e20 (beyond 9.2e18). Every returned array is float64."""
+    p = replace(arctic(), waterline_angle_rad=1, stem_angle_rad=1)
+    out = law_arrays(PressureLaw(c1_pa=3_000_000, c2=0, elastic_stiffness_n_m=20_000_000_000), p, 2)
+    assert all(x.dtype == np.float64 for x in out)
+    k = out[2]
+    assert k[0] * k[0] == 4e20
 
 
 def test_linear_from_keq_has_series_stiffness_keq_eq38():
@@ -379,6 +389,7 @@ def test_time_cap_default_is_ten_contacts_within_30_to_600_s():
     assert time_cap(None, np.array([3.0, 7.0])) == 70.0
     assert time_cap(None, 100.0) == 600.0
     assert time_cap(12, None) == 12.0 and isinstance(time_cap(12, None), float)
+    assert time_cap(0.5, 100.0) == 0.5  # any positive cap, even below 1 s
     for bad in (0.0, -1.0, float("nan"), float("inf")):
         with pytest.raises(PhysicalInputError) as e:
             time_cap(bad, 1.0)

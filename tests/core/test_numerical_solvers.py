@@ -24,7 +24,13 @@ from scipy.optimize import brentq
 from core.headon.numerical.adaptive import simulate_adaptive
 from core.headon.numerical.dof import Dof
 from core.headon.numerical.limits import NumericalRamError
-from core.headon.numerical.rk4 import dot_last, fast_load_force_n, hermite_root, rk4_load_force_n, simulate_rk4
+from core.headon.numerical.rk4 import (
+    dot_last,
+    fast_load_force_n,
+    hermite_root,
+    rk4_load_force_n,
+    simulate_rk4,
+)
 
 S = 0.5  # sin(beta)
 G_S = 2.0e-7  # G_mu2 / (M (1 + dx)) [1/kg]
@@ -314,3 +320,21 @@ def test_adaptive_caps_raise():
         _adaptive(surge_dof(), A_LIN, 1.0, "two-way", max_steps=3)
     assert ex.value.field == "body"
     _adaptive(surge_dof(), A_LIN, 1.0, "two-way", max_steps=2000)
+
+
+def test_irreversible_ram_reloads_when_a_hull_ripple_passes_d_within_one_step():
+    """M.V. ARCTIC, 1 consistent mode, C1 3.986 MPa (the keq-reproducing value), C2 = 0, 4 kn.
+
+    On the elastic unloading branch the hull mode makes delta pass the reload indentation D and fall back
+    inside one DOP853 step at rtol 1e-9; a level event cannot see that, and the missed reload once lowered
+    Fmax by 1.3e-4 (rtol 1e-8 and 1e-10 did not miss it). Fmax must not depend on rtol beyond 1e-7."""
+    from core.constants import KNOT
+    from core.headon.analytical import with_mode_mass_shape
+    from core.headon.numerical import PressureLaw, simulate_ram
+    from tests.conftest import arctic
+
+    params = with_mode_mass_shape(arctic(kappa=0.2, speed_m_s=4 * KNOT, hull_stiffness_lambda=25.0, bending_modes=1),
+                                  "consistent")
+    law = PressureLaw(c1_pa=3.98587695451206e6, c2=0.0, elastic_stiffness_n_m=2e10, kind="power")
+    f = [simulate_ram(params, law, crushing="irreversible", n_history=2, rtol=r).fmax_n for r in (1e-8, 1e-9, 1e-10)]
+    assert max(f) / min(f) - 1 < 1e-7
