@@ -333,6 +333,11 @@ def test_build_dof_modes_and_floe_rows():
     np.testing.assert_array_equal(d.v0[0], [0, 0, 0, 0, 0, float(p.speed_m_s), 0])
     c = build_dof(p, "combined")
     assert c.labels == ("bow_heave", "mode1", "mode2", "floe", "surge", "floe_surge") and c.floe_surge == 5
+    inv_my = 1.0 / h["m_h"] + (h["L"] / 2.0) ** 2 / h["i_th"]
+    inv_ky = 1.0 / h["k_h"] + (h["L"] / 2.0) ** 2 / h["k_th"]
+    np.testing.assert_allclose(c.omega2[0, :4], [inv_my / inv_ky, *sys_.omega2[0, 2:5]], rtol=1e-12)
+    np.testing.assert_allclose(c.gain[0, :3], [h["g1"] * inv_my, *(h["g1"] * w)], rtol=1e-12)
+    np.testing.assert_allclose(c.s[0, :3], [-h["cos"], *(-h["cos"] * w)], rtol=1e-12)
 
 
 def test_build_dof_rejects_an_unknown_bow_dof():
@@ -352,6 +357,16 @@ def test_bounce_and_fastest_periods():
     np.testing.assert_allclose(fastest_period_s(d, 20e9), 2.0 * np.pi / np.sqrt(20e9 * ks), rtol=1e-12)
     np.testing.assert_allclose(fastest_period_s(d, 1e3), 2.0 * np.pi / w_max, rtol=1e-12)
     assert np.all(2.0 * np.pi / w_max < 2.0 * np.pi / np.sqrt(1e3 * ks))
+    # per case: two hull stiffnesses lambda, the highest oscillator is each case's own bending mode
+    d2 = build_dof(arctic(hull_stiffness_lambda=np.array([25.0, 100.0])))
+    w2 = np.sqrt(d2.omega2[:, 2])
+    assert w2[1] == pytest.approx(2.0 * w2[0], rel=1e-12)  # omega_1^2 proportional to lambda (eq 29)
+    np.testing.assert_allclose(fastest_period_s(d2, 1e3), 2.0 * np.pi / w2, rtol=1e-12)
+    # rigid hull: heave and pitch are slower than 1 rad/s, and with soft ice they set the fastest period
+    dr = build_dof(arctic(**RIGID))
+    wr = math.sqrt(float(np.max(dr.omega2[0])))
+    assert wr < 1.0
+    assert float(fastest_period_s(dr, 1e3)[0]) == pytest.approx(2.0 * math.pi / wr, rel=1e-12)
 
 
 # ---------------------------------------------------------------- limits
@@ -419,7 +434,8 @@ def test_history_two_way_forces_eq13_and_bow_motion_eq30():
     qd = rng.normal(0.0, 1.0, (7, 4))
     t = np.linspace(0.0, 1.0, 7)
     a, n, k = 2e6, 1.4, 1e9
-    h = history_dict(dof, q, qd, t, np.zeros(7), np.zeros(7), a, n, k, "two-way")
+    # two-way crushing has no crushed depth: a u_p passed in is ignored
+    h = history_dict(dof, q, qd, t, np.zeros(7), np.full(7, 0.05), a, n, k, "two-way")
     delta = q @ np.array(s)
     f = np.array([load_force_scalar_n(x, a, n, k) for x in delta])
     assert np.any(delta <= 0) and np.any(delta > 0)
@@ -442,7 +458,7 @@ def test_history_two_way_forces_eq13_and_bow_motion_eq30():
 
 def test_history_irreversible_force_and_crush_depth():
     """Irreversible: F = 0 for delta <= u_p, else min(k (delta - u_p), F_load); crush = max(delta - F/k, u_p)
-    in contact, u_p out of it; the adaptive segments' regime overrides (free: 0, elastic: k (delta - u_p)
+    in contact, u_p out of it; the adaptive segments' regime overrides (free: 0 even above u_p, elastic: max(k (delta - u_p), 0)
     even where it exceeds F_load); max indentation passed through. 1e-12."""
     dof = _hist_dof(["bow_heave", "surge", "floe", "floe_surge"], [-0.9, 1.0, -0.9, -0.5], 1, floe_surge=3)
     m = 6
@@ -467,8 +483,17 @@ def test_history_irreversible_force_and_crush_depth():
     np.testing.assert_array_equal(h["floe_edge_heave_m"], q[:, 2])
     np.testing.assert_array_equal(h["floe_surge_velocity_m_s"], qd[:, 3])
     assert "heave_m" not in h and cos_stem(dof) == pytest.approx(0.9, rel=1e-15)
-    regime = np.array(["free", "elastic", "elastic", "elastic", "load", "load"], dtype=object)
+    regime = np.array(["elastic", "elastic", "elastic", "elastic", "free", "load"], dtype=object)
     hr = history_dict(dof, q, qd, np.arange(m, dtype=float), dmax, np.full(m, up), a, n, k, "irreversible", regime=regime)
     ref = np.where(regime == "free", 0.0, np.where(regime == "elastic", np.maximum(el, 0.0), f))
-    assert np.any((regime == "elastic") & (el > load))
+    assert np.any((regime == "elastic") & (el > load)) and np.any((regime == "elastic") & (el < 0))
+    assert np.any((regime == "free") & (delta > up))
     np.testing.assert_allclose(hr["normal_force_n"], ref, rtol=1e-12, atol=1e-6)
+    # first touch (u_p = 0): a force far below 1 N still leaves its elastic part out of the crushed depth
+    qs = np.zeros((2, 4))
+    qs[:, 1] = [1e-9, 2e-9]
+    hs = history_dict(dof, qs, qs, np.arange(2.0), np.zeros(2), np.zeros(2), a, n, k, "irreversible")
+    fs = a * k * qs[:, 1] / (a + k)
+    assert np.all(fs < 1.0)
+    np.testing.assert_allclose(hs["normal_force_n"], fs, rtol=1e-12)
+    np.testing.assert_allclose(hs["crush_depth_m"], qs[:, 1] - fs / k, rtol=1e-12)
