@@ -124,6 +124,71 @@ def test_load_force_warm_start_gives_the_same_root_from_any_start(n):
             assert e[0] == pytest.approx(ref / K_ICE, rel=1e-14)
 
 
+def test_load_force_newton_converges_in_the_documented_few_iterations(monkeypatch):
+    """The bracketed Newton on F starts from the small-elastic-part series solution and needs 2-4
+    iterations (docs of core/headon/numerical/contact.py): with its budget cut to 6 iterations the
+    vectorised and scalar solvers still solve the split to 1e-13, over soft to very stiff crushing
+    (a = 3e6 .. 1e10) and 9 decades of delta."""
+    from core.headon.numerical import contact
+
+    monkeypatch.setattr(contact, "NEWTON_MAX_ITER", 6)
+    k = 2.0e10
+    for a in (3.0e6, 4.0e8, 1.0e10):
+        for n in (0.2, 0.6, 1.4, 1.9):
+            d = np.array([1e-8, 1e-4, 1e-2, 0.5, 4.0])
+            f = load_force_n(d, a, n, k)
+            for i in range(d.size):
+                assert _psi_residual(f[i], d[i], a, n, k) < 1e-13, (a, n, d[i])
+                fs = load_force_scalar_n(float(d[i]), a, n, k)
+                assert _psi_residual(fs, d[i], a, n, k) < 1e-13, (a, n, d[i])
+
+
+def test_load_force_warm_newton_needs_no_fallback_in_the_ram_regime(monkeypatch):
+    """The warm-started Newton on u converges by itself (no fall back to the Newton on F) when k_ice is
+    stiffer than the crushing, C2 <= 0.7 (n >= 0.6), a <= 4e8: from a cold start, from the exact elastic
+    part and from the previous stage's one (delta 1 % further); the result solves the split to 1e-13."""
+    from core.headon.numerical import contact
+
+    def no_fallback(*args):
+        raise AssertionError("fell back to the Newton on F")
+
+    monkeypatch.setattr(contact, "_newton_force", no_fallback)
+    k = 2.0e10
+    d = np.array([1e-8, 1e-4, 1e-2, 0.5, 4.0])
+    for a in (3.0e6, 4.0e8):
+        for n in (0.6, 1.4, 1.9):
+            full = [np.full(5, x) for x in (a, n, k)]
+            f0, e0 = load_force_warm_n(d, *full, np.zeros(5))
+            for e_prev, dd in ((np.zeros(5), d), (e0, d), (e0, 1.01 * d)):
+                f, _ = load_force_warm_n(dd, *full, e_prev)
+                for i in range(5):
+                    assert _psi_residual(f[i], dd[i], a, n, k) < 1e-13, (a, n, dd[i])
+
+
+def test_load_force_integer_inputs_do_not_overflow():
+    """Integer inputs (as JSON gives them) are floats inside: k_ice = 20_000_000_000 N/m squared (4e20) would
+    overflow int64 in the n = 2 closed form; the result equals the float inputs' exactly."""
+    for n in (1, 2):
+        ref = float(load_force_n(0.01, 3.0e6, float(n), 2.0e10))
+        assert float(load_force_n(0.01, 3_000_000, n, 20_000_000_000)) == ref
+        f, _ = load_force_warm_n(np.array([0.01]), np.array([3_000_000]), np.array([n]), np.array([20_000_000_000]),
+                                 np.array([0]))
+        assert f[0] == ref
+
+
+def test_load_force_warm_broadcasts_scalars_against_arrays():
+    """Scalar a, n, k_ice and e_prev broadcast against an array of delta (and an array of e_prev against
+    scalars): the same values as the full arrays (exact)."""
+    d = np.array([1e-4, 1e-2, 0.5])
+    full = [np.full(3, x) for x in (3.0e6, 1.4, 2.0e10)]
+    ref, eref = load_force_warm_n(d, *full, np.zeros(3))
+    for args in ((d, 3.0e6, 1.4, 2.0e10, 0.0), (d, *full, 0.0), (0.01, 3.0e6, 1.4, 2.0e10, np.zeros(3)),
+                 (d, np.array([3.0e6]), 1.4, full[2], np.zeros(3))):
+        f, e = load_force_warm_n(*args)
+        np.testing.assert_allclose(f, ref if np.ndim(args[0]) else np.full(3, ref[1]), rtol=1e-14)
+        np.testing.assert_allclose(e, f / 2.0e10, rtol=1e-15)
+
+
 def test_crushed_depth_and_irreversible_force():
     """u = delta - F / k_ice (eq 5); irreversible crushing F = 0 for delta <= u_p, else
     min(k_ice (delta - u_p), F_load) (docs/theory.md §6); exact."""
