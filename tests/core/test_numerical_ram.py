@@ -257,3 +257,16 @@ def test_c2_study_both_modes_by_default_and_rtol_is_used():
     with pytest.raises(PhysicalInputError) as e:
         c2_study(p, LAW, [0.0], crushing="plastic")
     assert e.value.field == "crushing"
+
+
+def test_c2_study_default_rtol_is_1e_9_and_no_mode_gives_eq70_only():
+    """Default rtol 1e-9 (the same Fmax as simulate_ram at rtol 1e-9, exact); integer C2 values are floats;
+    no crushing mode: only the eq 70 ratio (of eqs 65-69 written out, 1e-12), the analytical Fmax NaN."""
+    p = arctic(**RIGID)
+    d = c2_study(p, LAW, [0], crushing="two-way")
+    r = simulate_ram(p, replace(LAW, c2=0.0), crushing="two-way", n_history=2, rtol=1e-9)
+    assert d["fmax_two_way_n"][0] == r.fmax_n
+    assert d["c2"].dtype == np.float64
+    e = c2_study(p, LAW, [0.0, 0.3], crushing=())
+    assert math.isnan(e["analytical_fmax_n"]) and not any(key.startswith("fmax_two") for key in e)
+    np.testing.assert_allclose(e["ratio_eq70"], [_energy_ratio(p, C1, 0.0), _energy_ratio(p, C1, 0.3)], rtol=1e-12)
