@@ -102,7 +102,9 @@ def test_simulate_ram_irreversible_with_a_given_dt_and_an_nonlinear_law_agrees_b
     p = arctic(**RIGID)
     law = replace(LAW, c2=0.3)
     dt = float(fastest_period_s(build_dof(p), K_SOFT)[0]) / 40
-    ad = simulate_ram(p, law, n_history=2)
+    ad = simulate_ram(p, law)  # defaults: rtol 1e-10, 401 history points
+    assert ad.history["time_s"].size == 401
+    assert simulate_ram(p, law, n_history=2, rtol=1e-10).fmax_n == ad.fmax_n
     rk = simulate_ram(p, law, method="rk4", dt_s=dt, n_history=2)
     assert rk.dt_s == dt
     assert rk.fmax_n == pytest.approx(ad.fmax_n, rel=1e-4)
@@ -123,6 +125,7 @@ def test_simulate_ram_constant_pressure_warns_and_combined_bow_dof_is_recorded()
                      bow_dof="combined", n_history=2)
     assert len(r.warnings) == 1 and "constant pressure" in r.warnings[0]
     assert r.bow_dof == "combined" and r.history["time_s"].size == 2
+    assert "bow_rigid_heave_m" in r.history and "heave_m" not in r.history  # one bow-heave coordinate (Fig 30)
 
 
 @pytest.mark.parametrize(
@@ -195,6 +198,24 @@ def test_simulate_ram_batch_spanned_by_the_law_alone():
     assert np.all(np.diff(b.fmax_n) > 0)
 
 
+def test_simulate_ram_batch_spanned_by_c2_or_k_ice_irreversible_and_combined():
+    """A batch spanned by C2 alone, or by k_ice alone (two values), irreversible crushing, the combined bow
+    DOF: each case equals its single simulate_ram RK4 run (1e-13), eq 70 values included."""
+    p = arctic(**RIGID)
+    for law, one in ((PressureLaw(c1_pa=C1, c2=np.array([0.5, 0.0]), elastic_stiffness_n_m=K_SOFT),
+                      lambda i: PressureLaw(c1_pa=C1, c2=[0.5, 0.0][i], elastic_stiffness_n_m=K_SOFT)),
+                     (PressureLaw(c1_pa=C1, c2=0.0, elastic_stiffness_n_m=np.array([K_SOFT, 2 * K_SOFT])),
+                      lambda i: PressureLaw(c1_pa=C1, c2=0.0, elastic_stiffness_n_m=[K_SOFT, 2 * K_SOFT][i]))):
+        b = simulate_ram_batch(p, law, dt_s=0.02, bow_dof="combined")
+        assert b.fmax_n.shape == (2,)
+        for i in range(2):
+            r = simulate_ram(p, one(i), method="rk4", dt_s=0.02, n_history=2, bow_dof="combined")
+            assert b.fmax_n[i] == pytest.approx(r.fmax_n, rel=1e-13)
+            assert b.contact_end_s[i] == pytest.approx(r.contact_end_s, rel=1e-13)
+            assert b.eq70_fmax_n[i] == pytest.approx(r.eq70_fmax_n, rel=1e-12)
+        assert b.eq70_fmax_n[1] != pytest.approx(b.analytical_fmax_n[1], rel=1e-3)  # C2 = 0: r(C2) != 1
+
+
 def test_simulate_ram_batch_unfinished_raises_or_gives_nan():
     """A time cap below the contact: NumericalRamError 'max_time_s', or NaN with allow_unfinished."""
     p = arctic(**RIGID, speed_m_s=np.array([1.5, 3.0]))
@@ -214,13 +235,13 @@ def test_simulate_ram_batch_unfinished_raises_or_gives_nan():
 def test_broadcast_params_broadcasts_every_numeric_field():
     """Every numeric field to shape (n,), values unchanged; lambda too when set, None stays None."""
     p = arctic(speed_m_s=np.array([1.0, 2.0, 3.0]))
-    b = broadcast_params(replace(p, speed_m_s=2.0), 3)
+    b = broadcast_params(replace(p, speed_m_s=2.0, length_m=196, hull_stiffness_lambda=25), 3)  # ints become floats
     for nm in ("length_m", "mass_kg", "waterplane_area_m2", "stem_angle_rad", "waterline_angle_rad", "keq_n_m",
                "speed_m_s", "friction", "added_mass_surge", "added_mass_heave", "pitch_gyradius",
                "waterplane_gyradius", "hull_stiffness_lambda"):
         val = getattr(b, nm)
         assert val.shape == (3,) and val.dtype == np.float64, nm
-        np.testing.assert_array_equal(val, float(getattr(arctic(speed_m_s=2.0), nm)))
+        np.testing.assert_array_equal(val, float(getattr(arctic(speed_m_s=2.0, length_m=196.0), nm)))
     val.fill(0.0)  # a writable copy
     assert broadcast_params(arctic(**RIGID), 2).hull_stiffness_lambda is None
 
