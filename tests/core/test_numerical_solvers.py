@@ -258,6 +258,10 @@ def test_rk4_evaluator_history_follows_the_half_sine():
     assert np.max(np.abs(h["normal_force_n"] - e["F"] * np.sin(w * t))) < 1e-6 * e["F"]
     assert np.max(np.abs(h["surge_velocity_m_s"] - V * np.cos(w * t))) < 1e-6 * V
     assert np.max(np.abs(h["indentation_m"] - e["D"] * np.sin(w * t))) < 1e-6 * e["D"]
+    # the whole recorded span, both ends included: the recorded states themselves (1e-12)
+    ends = ev.history(r["t"][[0, -1]])
+    np.testing.assert_allclose(ends["surge_m"], [r["q"][0][1], r["q"][-1][1]], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(ends["surge_velocity_m_s"], [r["qd"][0][1], r["qd"][-1][1]], rtol=1e-12)
 
 
 # ---------------------------------------------------------------- adaptive against the closed forms
