@@ -262,6 +262,8 @@ def test_rk4_evaluator_history_follows_the_half_sine():
     ends = ev.history(r["t"][[0, -1]])
     np.testing.assert_allclose(ends["surge_m"], [r["q"][0][1], r["q"][-1][1]], rtol=1e-12, atol=1e-15)
     np.testing.assert_allclose(ends["surge_velocity_m_s"], [r["qd"][0][1], r["qd"][-1][1]], rtol=1e-12)
+    # the largest indentation so far, of the step's start: 0 at t = 0, D after the maximum (1e-7)
+    assert h["max_indentation_m"][0] == 0.0 and h["max_indentation_m"][-1] == pytest.approx(e["D"], rel=1e-7)
 
 
 # ---------------------------------------------------------------- adaptive against the closed forms
