@@ -160,19 +160,20 @@ def test_simulate_ram_rk4_step_budget_and_time_cap():
     assert simulate_ram(p, LAW, method="rk4", n_history=2, max_steps=free.n_steps + 1).fmax_n == free.fmax_n
 
 
-def test_simulate_ram_batch_equals_single_rk4_runs():
+@pytest.mark.parametrize("bow_dof, tol", [("separate", 1e-4), ("combined", 0.15)])
+def test_simulate_ram_batch_equals_single_rk4_runs(bow_dof, tol):
     """A batch over speed (params) equals single simulate_ram RK4 runs with the same dt (1e-13), each case
-    near the analytical Fmax of its speed (1e-4, C2 = 0.5 two-way); default dt = min fastest period / 32;
+    near the analytical Fmax of its speed (1e-4, C2 = 0.5 two-way; 15 % with the combined bow DOF); default dt = min fastest period / 32;
     the analytical and eq 70 arrays are per case."""
     speeds = np.array([1.5, 3.0])
     p = arctic(**RIGID, speed_m_s=speeds)
-    b = simulate_ram_batch(p, LAW, crushing="two-way")
-    t_fast = fastest_period_s(build_dof(p), K_SOFT)
+    b = simulate_ram_batch(p, LAW, crushing="two-way", bow_dof=bow_dof)
+    t_fast = fastest_period_s(build_dof(p, bow_dof), K_SOFT)
     assert b.dt_s == pytest.approx(float(np.min(t_fast)) / 32, rel=1e-15)
     assert b.finished.all() and b.n_steps > 10
     for i, v in enumerate(speeds):
         r = simulate_ram(arctic(**RIGID, speed_m_s=float(v)), LAW, crushing="two-way", method="rk4", dt_s=b.dt_s,
-                         n_history=2)
+                         n_history=2, bow_dof=bow_dof)
         assert b.fmax_n[i] == pytest.approx(r.fmax_n, rel=1e-13)
         assert b.time_of_max_s[i] == pytest.approx(r.time_of_max_s, rel=1e-13)
         assert b.contact_end_s[i] == pytest.approx(r.contact_end_s, rel=1e-13)
@@ -180,7 +181,8 @@ def test_simulate_ram_batch_equals_single_rk4_runs():
         assert b.n_contacts[i] == r.n_contacts
         assert b.analytical_fmax_n[i] == pytest.approx(r.analytical_fmax_n, rel=1e-12)
         assert b.eq70_fmax_n[i] == pytest.approx(r.eq70_fmax_n, rel=1e-12)
-        assert b.fmax_n[i] == pytest.approx(r.analytical_fmax_n, rel=1e-4)
+        # the residue solution has heave and pitch; the combined bow heave (Fig 30) is within 15 % of it
+        assert b.fmax_n[i] == pytest.approx(r.analytical_fmax_n, rel=tol)
 
 
 def test_simulate_ram_batch_spanned_by_the_law_alone():
