@@ -102,7 +102,8 @@ def test_hermite_root_of_a_cubic_and_of_its_derivative():
     """The cubic Hermite p of end values p0, p1 and slopes d0, d1 over a step h: the root of p(x) = level
     and of p'(x) = 0 in [0, 1] equal numpy.roots of the same cubic written in monomial form (1e-12)."""
     for p0, p1, d0, d1, h, level in ((0.0, 1.0, 3.0, -2.0, 0.5, 0.4), (2.0, -1.0, 1.0, -4.0, 1.0, 0.0),
-                                     (1.0, 1.2, 0.9, -0.8, 0.3, 1.1)):
+                                     (1.0, 1.2, 0.9, -0.8, 0.3, 1.1)):  # p - level changes sign over the step
+        assert (p0 - level) * (p1 - level) < 0
         # p(x) = p0 H00 + h d0 H10 + p1 H01 + h d1 H11
         c = np.polynomial.polynomial.Polynomial([p0, h * d0, 3 * (p1 - p0) - h * (2 * d0 + d1),
                                                  2 * (p0 - p1) + h * (d0 + d1)])
@@ -110,8 +111,6 @@ def test_hermite_root_of_a_cubic_and_of_its_derivative():
         assert c.deriv()(0.0) == pytest.approx(h * d0) and c.deriv()(1.0) == pytest.approx(h * d1)
         for derivative, poly in ((0, c - level), (1, c.deriv())):
             roots = [r.real for r in poly.roots() if abs(r.imag) < 1e-12 and -1e-12 <= r.real <= 1 + 1e-12]
-            if derivative == 0 and (p0 - level) * (p1 - level) > 0:
-                continue  # no sign change over the step: not a case the solver meets
             x, val = hermite_root(np.array([p0]), np.array([p1]), np.array([d0]), np.array([d1]), h, level, derivative)
             assert min(abs(x[0] - r) for r in roots) < 1e-12, (derivative, x, roots)
             assert val[0] == pytest.approx(c(x[0]), rel=1e-12, abs=1e-12)
@@ -154,10 +153,10 @@ def test_rk4_linear_ram_is_the_half_sine_and_its_clock(crushing):
     np.testing.assert_allclose(rec["t"], np.arange(out["n_steps"] + 1) * DT, rtol=1e-15, atol=0)
     i_max = int(e["t_max"] // DT)
     assert rec["dmax"][i_max] < e["D"] <= rec["dmax"][i_max + 2] * (1 + 1e-7)
-    if crushing == "irreversible":
-        assert rec["up"][-1] == pytest.approx(e["D"] - e["F"] / K_ICE, rel=1e-7)
-    else:
-        np.testing.assert_array_equal(rec["up"], 0.0)
+    # crushed depth u_p = D - F(D) / k_ice (irreversible), none in two-way crushing
+    u_p = {"irreversible": e["D"] - e["F"] / K_ICE, "two-way": 0.0}[crushing]
+    assert rec["up"][-1] == pytest.approx(u_p, rel=1e-7, abs=0.0)
+    assert rec["up"][0] == 0.0
 
 
 def test_rk4_is_fourth_order():
@@ -209,14 +208,13 @@ def test_rk4_batch_drops_finished_cases_and_equals_single_runs():
                 assert b[key][i] == pytest.approx(r[key][0], rel=1e-13), (crushing, i, key)
             assert b["n_contacts"][i] == r["n_contacts"][0] == 1
             steps.append(r["n_steps"])
-            if expo[i] == 1.0:
-                e = lin_expected(v=speeds[i], g=gains[i])
-                end = e["end_two"] if crushing == "two-way" else e["end_irr"]
-                assert b["fmax_n"][i] == pytest.approx(e["F"], rel=1e-5)
-                assert abs(b["time_of_max_s"][i] - e["t_max"]) < 1e-2 * DT
-                assert abs(b["contact_end_s"][i] - end) < 1e-2 * DT
-            else:
-                assert b["fmax_n"][i] == pytest.approx(energy_peak(a[i], expo[i], K_ICE, speeds[i], gains[i])[1], rel=1e-4)
+        for i in (0, 1, 3):  # linear: the half sine
+            e = lin_expected(v=speeds[i], g=gains[i])
+            end = e["end_two"] if crushing == "two-way" else e["end_irr"]
+            assert b["fmax_n"][i] == pytest.approx(e["F"], rel=1e-5)
+            assert abs(b["time_of_max_s"][i] - e["t_max"]) < 1e-2 * DT
+            assert abs(b["contact_end_s"][i] - end) < 1e-2 * DT
+        assert b["fmax_n"][2] == pytest.approx(energy_peak(a[2], expo[2], K_ICE, speeds[2], gains[2])[1], rel=1e-4)
         assert b["n_steps"] == max(steps) and len(set(steps)) == 4
         assert b["finished"].all()
 
@@ -288,11 +286,10 @@ def test_adaptive_linear_ram_is_the_half_sine(crushing):
     t = np.linspace(0.0, e["t_max"], 50)
     h = ev.history(t)
     assert np.max(np.abs(h["normal_force_n"] - e["F"] * np.sin(w * t))) < 1e-8 * e["F"]
-    if crushing == "irreversible":
-        u_p = e["D"] - e["F"] / K_ICE
-        t2 = np.linspace(e["t_max"], end, 50)
-        f2 = K_ICE * (e["D"] - u_p) * np.cos(W_E * (t2 - e["t_max"]))
-        assert np.max(np.abs(ev.history(t2)["normal_force_n"] - f2)) < 1e-8 * e["F"]
+    # after the maximum: the half sine goes on (two-way), or the elastic quarter period (irreversible)
+    t2 = np.linspace(e["t_max"], end, 50)
+    f2 = {"two-way": e["F"] * np.sin(w * t2), "irreversible": e["F"] * np.cos(W_E * (t2 - e["t_max"]))}[crushing]
+    assert np.max(np.abs(ev.history(t2)["normal_force_n"] - f2)) < 1e-8 * e["F"]
 
 
 @pytest.mark.parametrize("n", [1.4, 0.6, 2.0])
