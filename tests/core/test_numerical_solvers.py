@@ -235,9 +235,13 @@ def test_rk4_ends_on_the_relative_surge_velocity_of_a_light_floe():
 
 
 def test_rk4_unfinished_case_is_not_finished():
-    """A time cap shorter than the contact: not finished, NaN results, steps = ceil(cap / dt)."""
+    """A time cap shorter than the contact: not finished, NaN results (float arrays), no contacts counted,
+    steps = ceil(cap / dt)."""
     out = simulate_rk4(surge_dof(), *_arr(A_LIN, 1.0, K_ICE), "two-way", DT, 0.5)
-    assert not out["finished"][0] and np.isnan(out["fmax_n"][0]) and out["n_steps"] == math.ceil(0.5 / DT)
+    assert not out["finished"][0] and out["n_steps"] == math.ceil(0.5 / DT)
+    for key in ("fmax_n", "time_of_max_s", "contact_end_s", "max_indentation_m"):
+        assert out[key].dtype == np.float64 and np.isnan(out[key][0]), key
+    assert out["n_contacts"].dtype.kind == "i" and out["n_contacts"][0] == 0
 
 
 def test_rk4_evaluator_history_follows_the_half_sine():
