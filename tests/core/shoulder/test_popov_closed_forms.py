@@ -155,7 +155,9 @@ def _time_to_max_by_ode(me, vn, force):
      (dict(pressure_c1_pa=1.2e6, pressure_c2=0.3), "circular, C1 A^-C2"),
      (dict(edge="angular", edge_angle_rad=math.radians(120), approach_angle_rad=math.radians(10)), "angular eq 93"),
      (dict(edge="angular", pressure_c1_pa=1.0e6, pressure_c2=0.5), "angular, C2 = 0.5 (linear spring)"),
-     (dict(thickness_cap=True), "thickness cap strip")],
+     (dict(thickness_cap=True), "thickness cap strip"),
+     (dict(edge="angular", edge_angle_rad=math.radians(120), approach_angle_rad=math.radians(10), thickness_cap=True),
+      "angular eq 93, thickness cap strip")],
 )
 def test_popov_solves_its_energy_equation_for_every_contact_law(opts, label):
     """For each contact law the estimate's zeta_m spends the energy, int_0^zeta_m F dzeta = E (quad
@@ -164,7 +166,8 @@ def test_popov_solves_its_energy_equation_for_every_contact_law(opts, label):
     24-point Gauss rule does not split at the kink where the strip starts; observed 4.4e-5, an
     Fmax effect of ~2e-5); Fmax = F(zeta_m) (1e-9); and the time to
     the maximum of a direct 1D integration M_e zeta'' = -F(zeta) equals the estimate's to 1e-6
-    where the law is a power law (angular edge), to 3 % otherwise (the estimate's local power law)."""
+    where the law is a power law (angular edge without the strip), to 3 % otherwise (the estimate's
+    local power law). The strip is checked for both edges (eq 91 and eq 93 areas subtracted)."""
     from scipy.integrate import quad
 
     c = report_hull_case(100, 60, 10, 3, 50, 5, 100, **opts) if opts.get("thickness_cap") else \
@@ -181,7 +184,10 @@ def test_popov_solves_its_energy_equation_for_every_contact_law(opts, label):
             a = _eq91_area(h_l, c.floe_radius_m, sb)
         if c.thickness_cap:
             h_b = max(z - c.thickness_m * math.sin(b), 0.0) / cb
-            a -= _eq91_area(h_b, c.floe_radius_m, sb)
+            if c.edge == "angular":
+                a -= _eq93_area(h_b, c.edge_angle_rad, c.approach_angle_rad, sb)
+            else:
+                a -= _eq91_area(h_b, c.floe_radius_m, sb)
         return a
 
     def force(z):
@@ -196,5 +202,5 @@ def test_popov_solves_its_energy_equation_for_every_contact_law(opts, label):
     assert abs(pe.edge_indentation_m / (pe.penetration_m / cb) - 1) < 1e-12, label
     t_ode, z_ode = _time_to_max_by_ode(pe.effective_mass_kg, pe.normal_speed_m_s, force)
     assert abs(z_ode / pe.penetration_m - 1) < (1e-4 if c.thickness_cap else 1e-7), label
-    tol = 1e-6 if c.edge == "angular" else 0.03
+    tol = 1e-6 if c.edge == "angular" and not c.thickness_cap else 0.03
     assert abs(pe.time_of_max_s / t_ode - 1) < tol, (label, pe.time_of_max_s, t_ode)
