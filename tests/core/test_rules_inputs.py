@@ -74,3 +74,102 @@ def test_displacement_factor_uses_cf_dis_of_the_given_data_file(tmp_path):
     data = _data_with(tmp_path, "cf_dis = 22.0", "cf_dis = 44.0")
     assert displacement_factor("PC7", 30.0 * KILOTONNE, data=data) == pytest.approx(30.0**0.64, rel=1e-12)
     assert displacement_factor("PC7", 30.0 * KILOTONNE) == pytest.approx(22.0**0.64 + 0.10 * 8.0, rel=1e-12)
+
+
+# ---------------------------------------------------------------------------------------
+# core.rules.data: load_rule_data(None), RuleData accessors, every SCHEMA kind
+# ---------------------------------------------------------------------------------------
+def test_load_rule_data_without_a_path_reads_the_bundled_file_and_says_so():
+    """path '<bundled> core/data/iacs_ur_i2.toml', bundled True, SHA-256 of the file's bytes, the same
+    tables as the cached default; info() quotes path, hash, flag and the [rule] texts of the file."""
+    import hashlib
+    import tomllib
+
+    from core.rules import default_rule_data, load_rule_data
+
+    d = load_rule_data()
+    raw = tomllib.loads(TOML_PATH.read_text(encoding="utf-8"))
+    assert d.path == "<bundled> core/data/iacs_ur_i2.toml" and d.bundled is True
+    assert d.sha256 == hashlib.sha256(TOML_PATH.read_bytes()).hexdigest()
+    assert d.tables == default_rule_data().tables
+    assert d.info() == {"path": d.path, "sha256": d.sha256, "verified": raw["rule"]["verified"], "bundled": True,
+                        "title": raw["rule"]["title"], "revision": raw["rule"]["revision"],
+                        "source": raw["rule"]["source"], "confidence": raw["rule"]["confidence"]}
+    assert d.clause("longitudinal") == raw["longitudinal"]["clause"]
+    assert d.clause("longitudinal", "moment_clause") == raw["longitudinal"]["moment_clause"]
+
+
+def test_a_replaced_file_reports_the_sha256_of_its_own_bytes(tmp_path):
+    import hashlib
+
+    data = _data_with(tmp_path, "cf_dis = 22.0", "cf_dis = 23.0")
+    assert data.sha256 == hashlib.sha256((tmp_path / "ur_i2.toml").read_bytes()).hexdigest()
+    assert data.sha256 != hashlib.sha256(TOML_PATH.read_bytes()).hexdigest()
+
+
+@pytest.mark.parametrize("old, new, key", [
+    ('title = "IACS UR I2 Structural Requirements for Polar Class Ships"', "title = 3", "rule.title"),
+    ('title = "IACS UR I2 Structural Requirements for Polar Class Ships"', 'title = "  "', "rule.title"),
+    ("fa1_const = 0.097", "fa1_const = 0.0", "bow_area.fa1_const"),  # 'pos': > 0
+    ("fa1_const = 0.097", "fa1_const = -0.097", "bow_area.fa1_const"),
+    ("sub_regions = 4", "sub_regions = 2.5", "bow_region.sub_regions"),  # 'int+'
+    ("cf_d = 1.53\n", "cf_d = 0.0\n", "class_factors.PC3.cf_d"),  # class factors are 'pos'
+    ("cf_d = 1.53\n", "cf_d = -1.53\n", "class_factors.PC3.cf_d"),
+    ("factor = [0.0, 1.0, 1.0, 0.3, 0.0]", 'factor = [0.0, "1.0", 1.0, 0.3, 0.0]', "distribution.moment.factor[1]"),
+    ("factor = [0.0, 1.0, 1.0, 0.3, 0.0]", "factor = 0.5", "distribution.moment.factor"),
+    ("x_over_l = [0.0, 0.5, 0.7, 0.95, 1.0]", "x_over_l = [0.1, 0.5, 0.7, 0.95, 1.0]", "distribution.moment.x_over_l"),
+    ("x_over_l = [0.0, 0.5, 0.7, 0.95, 1.0]", "x_over_l = [0.0, 0.5, 0.7, 0.95, 0.99]", "distribution.moment.x_over_l"),
+    ("x_over_l = [0.0, 0.5, 0.7, 0.95, 1.0]", "x_over_l = [0.0, 0.5, 0.5, 0.95, 1.0]", "distribution.moment.x_over_l"),
+    ("[class_factors.PC7]", "[class_factors.PC8]\ncf_c = 1.0\ncf_f = 1.0\ncf_d = 1.0\ncf_dis = 1.0\ncf_l = 1.0\n"
+     "[class_factors.PC7]", "class_factors.PC8"),
+])
+def test_malformed_value_of_each_schema_kind_is_refused_naming_the_key_and_file(tmp_path, old, new, key):
+    """str: non-empty text; pos: finite > 0; int+: an integer >= 1; distribution points: numbers, x/L from
+    0 to 1 strictly increasing; class factor rows: only PC1..PC7. The error names the key and the file."""
+    from core.rules import RuleDataError
+
+    with pytest.raises(RuleDataError) as e:
+        _data_with(tmp_path, old, new)
+    assert e.value.key == key and e.value.path == str(tmp_path / "ur_i2.toml")
+    assert f"'{key}'" in str(e.value) and str(tmp_path / "ur_i2.toml") in str(e.value)
+
+
+def test_smallest_valid_values_are_accepted(tmp_path):
+    """int+ accepts 1 (one bow sub-region: the stem and its mid-length), an integral float is returned
+    as an int, a distribution of exactly 2 points is valid and interpolated linearly (from the file)."""
+    from core.rules import bow_sub_region_positions_m, moment_distribution_factor
+
+    one = _data_with(tmp_path, "sub_regions = 4", "sub_regions = 1")
+    assert bow_sub_region_positions_m(40.0, data=one) == [0.0, 20.0]
+    four = _data_with(tmp_path, "sub_regions = 4", "sub_regions = 4.0")
+    assert type(four.block("bow_region")["sub_regions"]) is int
+    two = _data_with(tmp_path, "x_over_l = [0.0, 0.5, 0.7, 0.95, 1.0]\nfactor = [0.0, 1.0, 1.0, 0.3, 0.0]",
+                     "x_over_l = [0.0, 1.0]\nfactor = [0.2, 0.6]")
+    assert moment_distribution_factor(0.25, data=two) == pytest.approx(0.3, rel=1e-12)
+
+
+def test_validate_tables_names_a_missing_block_or_sub_table_and_the_source():
+    """A parsed file without [longitudinal], or without [distribution.moment]: the key is that table's
+    name; the default source name is '<rule data>'."""
+    import copy
+    import tomllib
+
+    from core.rules import RuleDataError
+    from core.rules.data import validate_tables
+
+    raw = tomllib.loads(TOML_PATH.read_text(encoding="utf-8"))
+    no_block = copy.deepcopy(raw)
+    del no_block["longitudinal"]
+    with pytest.raises(RuleDataError) as e:
+        validate_tables(no_block)
+    assert e.value.key == "longitudinal" and e.value.path == "<rule data>" and "<rule data>" in str(e.value)
+    no_dist = copy.deepcopy(raw)
+    del no_dist["distribution"]["moment"]
+    with pytest.raises(RuleDataError) as e:
+        validate_tables(no_dist, "mine.toml")
+    assert e.value.key == "distribution.moment" and e.value.path == "mine.toml"
+    bad_row = copy.deepcopy(raw)
+    bad_row["class_factors"]["PC2"]["cf_f"] = 0.0
+    with pytest.raises(RuleDataError) as e:
+        validate_tables(bad_row, "mine.toml")
+    assert e.value.key == "class_factors.PC2.cf_f" and e.value.path == "mine.toml"
