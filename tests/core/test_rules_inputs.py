@@ -173,3 +173,63 @@ def test_validate_tables_names_a_missing_block_or_sub_table_and_the_source():
     with pytest.raises(RuleDataError) as e:
         validate_tables(bad_row, "mine.toml")
     assert e.value.key == "class_factors.PC2.cf_f" and e.value.path == "mine.toml"
+
+
+# ---------------------------------------------------------------------------------------
+# core.rules.bow_area: the interval ends of I2.3.2.1 as documented, in SI
+# ---------------------------------------------------------------------------------------
+BOW = dict(displacement_kg=20.0e6, length_m=100.0, x_from_fp_m=15.0, waterline_angle_rad=math.radians(30.0),
+           beta_prime_rad=math.radians(40.0))
+
+
+def test_bow_area_uses_the_class_factors_of_the_given_data_file(tmp_path):
+    """PC3 with CF_C 6.06 -> 12.12 in a replaced file: fa1 governs at this point, F = fa1 CF_C D^0.64,
+    so F doubles exactly (1e-12)."""
+    from core.rules import bow_area_loads
+
+    data = _data_with(tmp_path, "cf_c = 6.06", "cf_c = 12.12")
+    base, new = bow_area_loads("PC3", **BOW), bow_area_loads("PC3", data=data, **BOW)
+    assert base.governing == new.governing == "fa1"
+    assert new.force_n / base.force_n == pytest.approx(2.0, rel=1e-12)
+
+
+def test_bow_area_results_carry_x_and_the_floors_are_flagged_only_below_their_limits(tmp_path):
+    """x_from_fp_m echoes x; D = 5 kt exactly is not raised ('True when D < 5 kt'); AR = 7.46 sin beta'
+    equal to the 1.3 floor (a file with ar_coef 1.3, beta' = 90 deg, sin = 1 exactly) is not floored."""
+    from core.rules import bow_area_loads
+
+    r = bow_area_loads("PC3", **{**BOW, "x_from_fp_m": 12.5, "displacement_kg": 5.0e6})
+    assert r.x_from_fp_m == 12.5 and r.x_over_l == 0.125
+    assert r.displacement_floor_applied is False and r.displacement_kg_used == 5.0e6
+    data = _data_with(tmp_path, "ar_coef = 7.46", "ar_coef = 1.3")
+    r = bow_area_loads("PC3", data=data, **{**BOW, "beta_prime_rad": 0.5 * math.pi})
+    assert r.ar_raw == r.ar == 1.3 and r.ar_floor_applied is False
+
+
+def test_bow_area_accepts_x_equal_to_l_and_refuses_fa1_exactly_zero(tmp_path):
+    """'0 <= x <= L': with the fa1 peak moved to x/L = 1 (a replaced file, fa1_x_ref = 1.0) x = L is valid;
+    'fa1 <= 0 is refused': a file with fa1 = 0.0625 - 1.0 (x/L - 0)^2 gives fa1 = 0 exactly at x/L = 0.25."""
+    from core.rules import bow_area_loads
+
+    at_l = _data_with(tmp_path, "fa1_x_ref = 0.15", "fa1_x_ref = 1.0")
+    r = bow_area_loads("PC3", data=at_l, **{**BOW, "x_from_fp_m": 100.0})
+    assert r.x_over_l == 1.0 and r.x_term == pytest.approx(0.097, rel=1e-12)
+    zero = _data_with(tmp_path, "fa1_const = 0.097\nfa1_quad = 0.68\nfa1_x_ref = 0.15",
+                      "fa1_const = 0.0625\nfa1_quad = 1.0\nfa1_x_ref = 0.0")
+    assert bow_area_loads("PC3", data=zero, **{**BOW, "x_from_fp_m": 20.0}).x_term > 0
+    with pytest.raises(RuleInputError) as e:
+        bow_area_loads("PC3", data=zero, **{**BOW, "x_from_fp_m": 25.0})
+    assert e.value.field == "x_from_fp_m"
+
+
+@pytest.mark.parametrize("call, field", [
+    (lambda f: f.bow_region_length_m(0.0, 20.0), "length_m"),
+    (lambda f: f.bow_region_length_m(100.0, -1.0), "parallel_start_m"),
+    (lambda f: f.bow_sub_region_positions_m(0.0), "bow_length_m"),
+])
+def test_bow_region_inputs_are_refused_naming_their_field(call, field):
+    import core.rules as f
+
+    with pytest.raises(RuleInputError) as e:
+        call(f)
+    assert e.value.field == field
