@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from core.errors import RuleInputError
@@ -233,3 +234,60 @@ def test_bow_region_inputs_are_refused_naming_their_field(call, field):
     with pytest.raises(RuleInputError) as e:
         call(f)
     assert e.value.field == field
+
+
+# ---------------------------------------------------------------------------------------
+# core.rules.longitudinal: data file, echoed inputs, interval ends
+# ---------------------------------------------------------------------------------------
+LONG = dict(displacement_kg=20.0e6, awp_m2=1000.0, length_m=100.0, gamma_stem_rad=math.radians(30.0),
+            alpha_stem_rad=math.radians(30.0))
+
+
+def test_longitudinal_uses_cf_l_and_the_distributions_of_the_given_data_file(tmp_path):
+    """PC7 with CF_L 1.81 -> 0.905 in a replaced file: F_IB,1 halves exactly (F_IB,1 ~ CF_L); the
+    result keeps that file, so its moment distribution follows the file's C_m (0.5 at x/L = 0.5 in a
+    file with C_m = 0.5 on 0.5-0.7 L) and its shear the file's C_f."""
+    from core.rules import longitudinal_loads
+
+    half = _data_with(tmp_path, "cf_l = 1.81", "cf_l = 0.905")
+    base, new = longitudinal_loads("PC7", **LONG), longitudinal_loads("PC7", data=half, **LONG)
+    assert new.f_ib1_n / base.f_ib1_n == pytest.approx(0.5, rel=1e-12)
+    assert new.data is half
+    cm = _data_with(tmp_path, "factor = [0.0, 1.0, 1.0, 0.3, 0.0]", "factor = [0.0, 0.5, 0.5, 0.3, 0.0]")
+    r = longitudinal_loads("PC7", data=cm, **LONG)
+    assert r.moment_distribution(0.6) == pytest.approx(0.5 * r.m_i_n_m, rel=1e-12)
+    cf = _data_with(tmp_path, "factor = [0.0, 0.0, 1.0, 1.0]", "factor = [0.0, 0.0, 0.5, 0.5]")
+    r = longitudinal_loads("PC7", data=cf, **LONG)
+    assert r.shear_distribution(0.95).positive_n == pytest.approx(0.5 * r.f_ib_n, rel=1e-12)
+
+
+def test_scalar_x_over_l_gives_floats_and_arrays_give_arrays():
+    from core.rules import moment_distribution_factor, shear_distribution_factors
+
+    pos, neg = shear_distribution_factors(0.95)
+    assert type(pos) is float and type(neg) is float and type(moment_distribution_factor(0.6)) is float
+    arr = moment_distribution_factor(np.array([0.25, 0.6]))
+    assert isinstance(arr, np.ndarray) and np.allclose(arr, [0.5, 1.0], rtol=1e-12)
+
+
+def test_longitudinal_results_echo_the_angles_and_the_floor_is_flagged_only_below_10_kt():
+    """gamma and (wedge) alpha as given; a blunt bow has no alpha (None); Delta = 10 kt is not raised."""
+    from core.rules import longitudinal_loads
+
+    r = longitudinal_loads("PC5", **{**LONG, "displacement_kg": 10.0e6})
+    assert r.gamma_stem_rad == LONG["gamma_stem_rad"] and r.alpha_stem_rad == LONG["alpha_stem_rad"]
+    assert r.displacement_floor_applied is False and r.displacement_kg_used == 10.0e6
+    b = longitudinal_loads("PC5", displacement_kg=20.0e6, awp_m2=1000.0, length_m=100.0,
+                           gamma_stem_rad=math.radians(30.0), bow_form="blunt", e_b=0.5, breadth_m=20.0,
+                           bow_length_m=30.0)
+    assert b.alpha_stem_rad is None and b.tan_alpha_stem is None
+
+
+def test_blunt_bow_e_b_0_is_accepted_and_gives_the_printed_k_f():
+    """e_b = 0 (a flat-fronted waterline, in [0, 1]): C = 1/2, K_f = (2 C B)^0.9 tan(g)^-0.9 = B^0.9 tan(g)^-0.9."""
+    from core.rules import longitudinal_loads
+
+    g = math.radians(25.0)
+    r = longitudinal_loads("PC5", displacement_kg=20.0e6, awp_m2=1000.0, length_m=100.0, gamma_stem_rad=g,
+                           bow_form="blunt", e_b=0.0, breadth_m=20.0, bow_length_m=30.0)
+    assert r.k_f == pytest.approx(20.0**0.9 * math.tan(g) ** -0.9, rel=1e-12)
