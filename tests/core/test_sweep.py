@@ -109,3 +109,24 @@ def test_sweep_of_c2_alone_broadcasts_the_one_ship_solution():
         r = eq70_factor(2.0e6, c2, base.waterline_angle_rad, base.stem_angle_rad, base.mass_kg, base.added_mass_surge,
                         base.speed_m_s)
         assert rel(s["c2_factor"][i], r) < REL
+
+
+def _table():
+    """A tabulated mass distribution (x/L, mass [kg/m], breadth [m]): heavier amidships."""
+    x = np.linspace(0.0, 1.0, 11)
+    return (x, 1.0 + 0.8 * np.sin(np.pi * x), np.full_like(x, 30.0))
+
+
+@pytest.mark.parametrize("mass_distribution", ["consistent", "tabulated"])
+def test_sweep_passes_the_mass_distribution_and_table_to_the_modes(mass_distribution):
+    """The consistent and tabulated distributions change the bending modes (docs/theory.md §3): the sweep's
+    points equal solve_headon with the same distribution and table (1e-9), and differ from uniform modes."""
+    base = arctic()
+    table = _table() if mass_distribution == "tabulated" else None
+    s = headon_sweep(replace(base, speed_m_s=SPEEDS[:2]), mass_distribution=mass_distribution, table=table)
+    u = headon_sweep(replace(base, speed_m_s=SPEEDS[:2]))
+    for i, v in enumerate(SPEEDS[:2]):
+        one = solve_headon(replace(base, speed_m_s=float(v)), mass_distribution=mass_distribution, table=table)
+        assert rel(s["fmax_n"][i], one.fmax_n) < REL
+        assert np.allclose(s["frequency_hz"][i], np.sort(np.asarray(one.modal.omega_j[0])) / (2 * np.pi), rtol=REL, atol=0)
+    assert not np.allclose(s["frequency_hz"], u["frequency_hz"], rtol=1e-6, atol=0)
