@@ -169,3 +169,12 @@ def test_rotation_matrix_is_rz_ry_rx(phi, theta, psi):
 
     r = rotation_matrix(phi, theta, psi)
     assert np.allclose(r, rz(psi) @ ry(theta) @ rx(phi), rtol=0, atol=1e-15)
+
+
+def test_defaults_are_drag_coefficient_1_vertical_beta_three_quarters_of_the_half_beam_and_no_gap():
+    """docs/theory-shoulder.md §2 (C_D = 1) and §4 (beta_n from the vertical, y_frac 0.75, gap 0)."""
+    s = ship_derived(100.0, 13.0, 5.0, 0.8, rho_w=RHO_W, g=G_)
+    assert close(s.sway_drag_n_s2_m2, 0.5 * RHO_W * 1.0 * 100.0 * 5.0)
+    args = (120.0, 16.0, 6.0, 4.2, math.radians(40.0), math.radians(70.0), 40.0, 2.5, 0.3)
+    explicit = plate_geometry(*args, beta_convention="vertical", y_frac=0.75, initial_gap_m=0.0)
+    assert plate_geometry(*args) == explicit
