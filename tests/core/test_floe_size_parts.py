@@ -146,6 +146,9 @@ def test_design_force_at_the_grid_ends(monkeypatch):
     high = floe_size_design_force(BASE, pl, impacts=10**9, exceedance_probability=1e-3, n_grid=7)
     assert high.design_diameter_m == pytest.approx(pl.upper_m(), rel=1e-12)
     assert high.design_force_n == pytest.approx(1e6 * pl.upper_m(), rel=1e-12)
+    # the 1e-9 of probability beyond the grid goes to the largest floe: nothing exceeds its force
+    assert np.allclose(high.exceedance_per_impact[:-1], 1 - high.cdf[:-1], rtol=1e-12, atol=0)
+    assert abs(high.exceedance_per_impact[-1]) < 1e-15
 
 
 def test_non_monotone_fmax_uses_the_mass_of_sizes_above_each_force(monkeypatch):
@@ -160,3 +163,32 @@ def test_non_monotone_fmax_uses_the_mass_of_sizes_above_each_force(monkeypatch):
     assert r.design_force_n == 3e7  # cumulative 0, 0.3, 0.8, 1.0 -> first >= 0.5 is 30 MN
     r = floe_size_design_force(BASE, TAB, impacts=1, exceedance_probability=1e-12, n_grid=4)  # q ~ 1
     assert r.design_force_n == 4e7
+
+
+def test_fmax_falling_by_round_off_counts_as_monotone_and_the_default_grid_has_2001_points(monkeypatch):
+    """A decrease below 1e-9 of max Fmax (a saturated Fmax(D)) keeps the monotone branch (and its design
+    diameter); n_grid defaults to 2001 (the signature)."""
+    _stand_in(monkeypatch, lambda d: 1e7 - 1e-3 * np.arange(d.size))
+    r = floe_size_design_force(BASE, TAB, impacts=3, exceedance_probability=0.5)
+    assert r.monotone is True and r.design_diameter_m is not None and r.diameter_m.size == 2001
+
+
+def test_tabulated_cdf_is_zero_below_its_first_diameter():
+    """A table starting with an atom (10 % at 10 m): F_D is 0 below 10 m, not 0.1."""
+    t = FloeSizeDistribution("tabulated", d_min_m=10.0, diameters_m=(10.0, 40.0), cumulative=(0.1, 1.0))
+    assert np.array_equal(t.cdf([5.0, 9.999]), [0.0, 0.0]) and t.cdf(10.0) == pytest.approx(0.1, rel=1e-12)
+
+
+def test_mass_distribution_and_table_reach_the_head_on_solutions():
+    """A tabulated mass distribution: the smallest-floe and infinite-ice Fmax equal solve_headon with the
+    same distribution and table (1e-9)."""
+    x = np.linspace(0.0, 1.0, 11)
+    table = (x, 1.0 + 0.8 * np.sin(np.pi * x), np.full_like(x, 30.0))
+    dist = FloeSizeDistribution("exponential", d_min_m=10.0, mean_m=60.0, d_max_m=400.0)
+    r = floe_size_design_force(BASE, dist, impacts=10, exceedance_probability=0.1, n_grid=3,
+                               mass_distribution="tabulated", table=table)
+    small = solve_headon(arctic(floe=FloeParams(diameter_m=10.0, thickness_m=H)), mass_distribution="tabulated",
+                         table=table).fmax_n
+    inf = solve_headon(arctic(), mass_distribution="tabulated", table=table).fmax_n
+    assert r.smallest_floe_fmax_n == pytest.approx(small, rel=1e-9)
+    assert r.infinite_ice_fmax_n == pytest.approx(inf, rel=1e-9)
