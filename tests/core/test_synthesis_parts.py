@@ -64,7 +64,8 @@ def test_error_percentiles_are_those_of_100_rule_over_exact_minus_1():
 
 def test_constant_term_is_refused_and_a_varying_one_accepted():
     """ptp(ln t) <= 1e-9 (1 + max |ln t|) is refused naming the term (from values or from min/max);
-    twice the threshold passes; a non-finite ln t (t = 0) is refused."""
+    twice the threshold passes (1.5 times near ln t = 0, where the threshold is 1e-9 (1 + 0)); a non-finite
+    ln t (t = 0) is refused."""
     lt = np.log(np.array([[2.0, 5.0], [3.0, 5.0], [4.0, 5.0]]))
     with pytest.raises(PhysicalInputError) as e:
         _check_spread(("kappa", "length_m"), lt, None, None)
@@ -74,7 +75,7 @@ def test_constant_term_is_refused_and_a_varying_one_accepted():
         with pytest.raises(PhysicalInputError):
             _check_spread(("t",), None, [lo], [hi])
     for lo, hi in [(-40.0, -40.0 + 2 * TERM_SPREAD_MIN * 41.0), (20.0, 20.0 + 2 * TERM_SPREAD_MIN * 21.0),
-                   (0.0, 3 * TERM_SPREAD_MIN)]:
+                   (0.0, 1.5 * TERM_SPREAD_MIN)]:
         _check_spread(("t",), None, [lo], [hi])
     with pytest.raises(PhysicalInputError):
         _check_spread(("t",), None, [-np.inf], [1.0])
