@@ -68,6 +68,10 @@ class ProcessPoolBackend:
     def status(self) -> str:
         return f"local process pool ({self.workers} workers)"
 
+    def submission_failed(self, exc: BaseException) -> str:
+        """The job note's reason when a submission raised ``exc``."""
+        return f"submission failed ({type(exc).__name__}: {exc})"
+
     def warm(self) -> None:
         """Spawn the worker processes now (a spawned worker takes ~1-2 s to import numpy/scipy)."""
         for _ in range(self.workers):
@@ -199,6 +203,15 @@ class DaskBackend:
     def status(self) -> str:
         return f"Dask scheduler {self.address}" + ("" if self.client is not None and self.client.status == "running"
                                                    else f" unreachable ({self.last_error or 'connection lost'})")
+
+    def submission_failed(self, exc: BaseException) -> str:
+        """The job note's reason when a submission raised ``exc``: a lost connection (the scheduler
+        went away between the availability check and the submission) is reported as the scheduler
+        being unreachable, like the loss noticed by :meth:`available`."""
+        if isinstance(exc, (OSError, TimeoutError)):  # distributed's CommClosedError is an OSError
+            self.last_error = f"{type(exc).__name__}: {exc}"
+            return f"Dask scheduler {self.address} unreachable ({self.last_error})"
+        return f"submission to the Dask scheduler {self.address} failed ({type(exc).__name__}: {exc})"
 
     def capacity(self) -> int:
         if time.monotonic() - self._cap_at > 5.0:

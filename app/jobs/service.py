@@ -332,7 +332,7 @@ class JobService:
                 n = self._submit(be, job_id, attempt, wall)
             except Exception as e:  # noqa: BLE001
                 log.exception("submission of job %s failed", job_id)
-                self.store.requeue(job_id, attempt, f"re-queued: submission failed ({type(e).__name__}: {e})")
+                self.store.requeue(job_id, attempt, f"re-queued: {be.submission_failed(e)}")
                 break
             free -= n
 
