@@ -56,10 +56,18 @@ def _errors_for(path: str, method: str, op: dict) -> list[int]:
 def build_openapi(app: FastAPI) -> dict:
     """FastAPI's document plus: one error schema (``ErrorResponse``) on every operation's 4xx answers
     (422, and 404/413/415/401/429 where they can happen), the API key as a security scheme,
-    ``servers``, ``info.contact`` and ``info.license``."""
+    ``servers``, ``info.contact`` and ``info.license``.
+
+    The document describes the running service: with FMAX_API_KEYS the operations that name the
+    ``ApiKey`` scheme require it; without keys (open mode) the same operations state the key as
+    optional (``security: [{"ApiKey": []}, {}]``, OpenAPI's "any one of these, or none"), because
+    the service then accepts every caller. Stating it as required would tell a client generator and
+    a contract tester that a call without a key gets a 401, which the open service never answers."""
     from fastapi.openapi.utils import get_openapi
 
+    from app.deps import configured_keys
     from app.errors import ERROR_DESCRIPTIONS
+    from app.settings import get_settings
 
     if app.openapi_schema:
         return app.openapi_schema
@@ -75,6 +83,7 @@ def build_openapi(app: FastAPI) -> dict:
         js = ErrorResponse.model_json_schema(ref_template="#/components/schemas/{model}")
         schemas.update(js.pop("$defs", {}))
         schemas["ErrorResponse"] = js
+    keys_enforced = bool(configured_keys(get_settings()))
     for path, item in doc.get("paths", {}).items():
         for method, op in item.items():
             if not isinstance(op, dict) or "responses" not in op:
@@ -85,6 +94,8 @@ def build_openapi(app: FastAPI) -> dict:
                 op["responses"].pop("422", None)
                 op["security"] = []
             op.setdefault("security", [])  # stated for every operation: open unless it names the ApiKey scheme
+            if op["security"] and not keys_enforced:
+                op["security"] = [*op["security"], {}]  # open mode: the key is optional (docstring)
             for code in ([] if path in ("/healthz", "/metrics") else _errors_for(path, method, op)):
                 r = op["responses"].setdefault(str(code), {})
                 r["description"] = r.get("description") or ERROR_DESCRIPTIONS[code]

@@ -5,6 +5,13 @@ CI policies (active when the environment variable ``CI`` is set to anything but 
   module) is reported as a FAILURE naming the skip reason, so the summary shows 0 skipped;
   ``xfail`` is not affected.
 - Hypothesis runs the "ci" profile: derandomised (fixed seed) and without the example database.
+Always (CI or not):
+- every collected test has its own node id; two tests with one id fail the collection. pytest-xdist
+  schedules by node id (``collection.index(nodeid)``), so of several tests sharing an id only the
+  first runs, silently. schemathesis 4.32's ``schema.parametrize()`` under pytest 9.2 gave every
+  operation the function's bare id (pytest 9.2 builds a Function's id from ``originalname`` and
+  the callspec, and schemathesis passes neither the operation): 30 of its 32 generated tests never
+  ran in the parallel suite. Its items get the operation label as their id's parameter here.
 Locally Hypothesis is randomised (the "dev" profile) and skips stay skips.
 """
 
@@ -51,6 +58,30 @@ def pytest_make_collect_report(collector):
     if ci_enabled() and rep.skipped:
         rep.outcome = "failed"
         rep.longrepr = f"module skipped in CI (CI is set, skips are failures): {_skip_reason(rep.longrepr)}"
+
+
+def _operation_node_ids(items) -> None:
+    """Give each schemathesis-generated test the id ``test_x[<operation label>]`` (module docstring)."""
+    for item in items:
+        label = getattr(item, "operation_label", None)
+        if label and item.id.params is None:
+            item._id = item.id.with_params(label)
+
+
+def duplicate_node_ids(items) -> dict[str, int]:
+    """Node ids that more than one collected item carries, with their counts."""
+    counts: dict[str, int] = {}
+    for item in items:
+        counts[item.nodeid] = counts.get(item.nodeid, 0) + 1
+    return {k: n for k, n in counts.items() if n > 1}
+
+
+def pytest_collection_modifyitems(session, config, items):
+    _operation_node_ids(items)
+    dupes = duplicate_node_ids(items)
+    if dupes:
+        listing = "; ".join(f"{k} x{n}" for k, n in sorted(dupes.items()))
+        raise pytest.UsageError(f"tests share node ids (pytest-xdist would run only the first of each): {listing}")
 
 
 ARCTIC = dict(

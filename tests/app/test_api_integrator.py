@@ -144,7 +144,19 @@ def test_document_has_security_scheme_servers_license_contact(client):
         for method, op in item.items():
             params = [p["name"].lower() for p in op.get("parameters", [])]
             assert "x-api-key" not in params, (path, method)
-    assert doc["paths"]["/api/v1/jobs"]["post"]["security"] == [{"ApiKey": []}]
+    # open mode (no FMAX_API_KEYS): the key is stated as optional, the service accepts every caller
+    assert doc["paths"]["/api/v1/jobs"]["post"]["security"] == [{"ApiKey": []}, {}]
+    assert client.post("/api/v1/cases", json={}).status_code == 422  # not 401: no key needed
+
+
+def test_document_requires_the_key_when_the_service_has_keys(tmp_path, monkeypatch):
+    with service(tmp_path, monkeypatch, api_keys="k1") as c:
+        doc = _doc(c)
+        for op_path, method in (("/api/v1/jobs", "post"), ("/api/v1/jobs", "get"), ("/api/v1/cases", "post")):
+            assert doc["paths"][op_path][method]["security"] == [{"ApiKey": []}], (op_path, method)
+        assert doc["paths"]["/api/v1/headon"]["post"]["security"] == []
+        assert c.get("/api/v1/jobs").status_code == 401
+        assert c.get("/api/v1/jobs", headers={"X-API-Key": "k1"}).status_code == 200
 
 
 def test_every_operation_documents_its_4xx_answers_with_one_error_schema(client):
