@@ -14,6 +14,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import brentq, minimize_scalar
 
 from .derived import case_geometry
 from .geometry import angular_edge_area_m2, angular_edge_factor, circular_edge_area_m2, cross3
@@ -58,6 +59,11 @@ def popov_estimate(case) -> PopovResult:
     time_of_max_s: t = (zeta_m / v_n) sqrt(pi) Gamma(1 + 1/k) / Gamma(1/2 + 1/k), k = q + 1,
     exact for a power-law force F ~ zeta^q; q is taken from the actual law at zeta_m as
     q = zeta_m F(zeta_m) / W(zeta_m) - 1 (for the circular edge at small h_l/R, q = 1.5 (1 - C2)).
+    zeta_m is the bracketed root of W = E. The circular edge with the thickness strip is the one
+    law whose W is bounded: F = 0 once h_b = R, at zeta_end = h sin(beta_n) + R cos(beta_n). If
+    W(zeta_end) < E the strip is crushed through before the energy is spent (the floe is not
+    stopped in 1D): Fmax is then the largest F on [0, zeta_end], penetration_m its zeta, and
+    time_of_max_s is None.
     """
     sd, fd, pg = case_geometry(case)
     n = np.array(pg.normal_body)
@@ -94,14 +100,13 @@ def popov_estimate(case) -> PopovResult:
     k_ang = angular_edge_factor(case.edge_angle_rad, case.approach_angle_rad)
 
     def force(zeta):
-        z = np.asarray(zeta, dtype=float)
-        h_l = z / cosb
+        h_l = zeta / cosb
         if angular:
             a = angular_edge_area_m2(h_l, k_ang, sin_b)
         else:
             a = circular_edge_area_m2(h_l, R, sin_b)
         if case.thickness_cap:  # strip between the top and bottom chords (see model.dynamics.rhs)
-            h_b = np.maximum(z - case.thickness_m * sin_na, 0.0) / cosb
+            h_b = np.maximum(zeta - case.thickness_m * sin_na, 0.0) / cosb
             if angular:
                 a = a - angular_edge_area_m2(h_b, k_ang, sin_b)
             else:
@@ -115,38 +120,27 @@ def popov_estimate(case) -> PopovResult:
         f, _ = force(zeta * _GL_S * _GL_S)
         return float(zeta * np.sum(_GL_W01 * f * 2.0 * _GL_S))
 
-    # start: power law at small penetration, then Newton on W(zeta) = E (W' = F)
-    z = 1e-3
-    f1, _ = force(z)
-    f1 = float(f1)
-    if f1 <= 0 or energy <= 0:
-        return PopovResult(0.0, float(me), float(1.0 / inv_ship), float(1.0 / inv_ice), float(vn), float(energy), 0.0, 0.0, 0.0, None)
-    q0 = (1.5 if not angular else 2.0) * ((1.0 - case.pressure_c2) if use_pa else 1.0)
-    kk = f1 / z**q0
-    z = ((q0 + 1.0) * energy / kk) ** (1.0 / (q0 + 1.0))
-    for _ in range(60):
-        w = work(z)
-        f, _ = force(z)
-        f = float(f)
-        if f <= 0:
-            z *= 0.5
-            continue
-        step = (w - energy) / f
-        z_new = z - step
-        if z_new <= 0:
-            z_new = 0.5 * z
-        if abs(z_new - z) <= 1e-12 * z:
-            z = z_new
-            break
-        z = z_new
-    f, a = force(z)
-    f, a = float(f), float(a)
-    w = work(z)
-    q = z * f / w - 1.0 if w > 0 else q0
-    k = q + 1.0
+    # zeta_m: the root of W(zeta) = E, bracketed in (0, hi]. W(0) = 0 < E (E > 0 and F > 0 for
+    # zeta > 0 on a validated case). F never vanishes but for the circular edge with the
+    # thickness strip: once h_b reaches R the strip is gone (F = 0), so W is bounded there.
+    if case.thickness_cap and not angular:
+        hi = case.thickness_m * sin_na + R * cosb  # zeta where h_b = R
+    else:
+        hi = 1.0
+        while work(hi) < energy:
+            hi *= 2.0
     t_max = None
-    if vn > 0 and k > 0:
-        t_max = (z / vn) * math.sqrt(math.pi) * math.gamma(1.0 + 1.0 / k) / math.gamma(0.5 + 1.0 / k)
+    if work(hi) < energy:
+        # the whole strip is crushed before the normal energy is spent: the floe is not stopped
+        # in 1D; Fmax is the largest force on the way (no time of max: not a rebound)
+        z = float(minimize_scalar(lambda x: -float(force(x)[0]), bounds=(0.0, hi), method="bounded",
+                                  options={"xatol": 1e-12}).x)
+        f, a = force(z)
+    else:
+        z = brentq(lambda x: work(x) - energy, 0.0, hi)
+        f, a = force(z)
+        k = z * f / work(z)  # k = q + 1 of the local power law F ~ zeta^q
+        t_max = float(z / vn) * math.sqrt(math.pi) * math.gamma(1.0 + 1.0 / k) / math.gamma(0.5 + 1.0 / k)
     return PopovResult(
         fmax_n=float(f),
         effective_mass_kg=float(me),
@@ -157,5 +151,5 @@ def popov_estimate(case) -> PopovResult:
         penetration_m=float(z),
         edge_indentation_m=float(z / cosb),
         area_m2=float(a),
-        time_of_max_s=None if t_max is None else float(t_max),
+        time_of_max_s=t_max,
     )

@@ -204,3 +204,35 @@ def test_popov_solves_its_energy_equation_for_every_contact_law(opts, label):
     assert abs(z_ode / pe.penetration_m - 1) < (1e-4 if c.thickness_cap else 1e-7), label
     tol = 1e-6 if c.edge == "angular" and not c.thickness_cap else 0.03
     assert abs(pe.time_of_max_s / t_ode - 1) < tol, (label, pe.time_of_max_s, t_ode)
+
+
+def test_popov_circular_strip_crushed_through_reports_the_largest_force_on_the_way():
+    """Circular edge with the thickness strip, a thin small floe hit fast (R 0.51 m, h 0.06 m,
+    p 1 kPa, 15 m/s: inside the API's bounds). The strip vanishes once h_b = R, at
+    zeta_end = h sin b_n + R cos b_n, and its whole work int_0^zeta_end F (quad of eq 91 typed here,
+    ~21 J) is below E = 1/2 M_e v_n^2 (~47 J): the floe is not stopped in 1D. The estimate then
+    gives the largest force on [0, zeta_end]: not below any of 200 001 sampled forces of the typed
+    law (1e-12), F and A at its penetration (1e-9), the peak inside (0, zeta_end), no time of max."""
+    from scipy.integrate import quad
+
+    from core.shoulder import validate_case
+
+    c = report_hull_case(100, 40, 75, 0.06, 0.51, 15, 1, thickness_cap=True)
+    validate_case(c)
+    pe = popov_estimate(c)
+    b = c.normal_frame_angle_rad
+    sb, cb = math.sin(b), math.cos(b)
+    R, h = c.floe_radius_m, c.thickness_m
+
+    def area(z):
+        return _eq91_area(z / cb, R, sb) - _eq91_area(max(z - h * sb, 0.0) / cb, R, sb)
+
+    z_end = h * sb + R * cb
+    w_strip, _ = quad(lambda z: c.crushing_pressure_pa * area(z), 0.0, z_end, points=[h * sb, R * cb], epsrel=1e-12)
+    assert w_strip < 0.6 * pe.energy_j  # the case is crushed through (about 21 J of 47 J)
+    f_grid = c.crushing_pressure_pa * np.array([area(z) for z in np.linspace(0.0, z_end, 200_001)])
+    assert pe.fmax_n >= f_grid.max() * (1 - 1e-12)
+    assert abs(pe.fmax_n / (c.crushing_pressure_pa * area(pe.penetration_m)) - 1) < 1e-9
+    assert abs(pe.area_m2 / area(pe.penetration_m) - 1) < 1e-9
+    assert 0 < pe.penetration_m < z_end
+    assert pe.time_of_max_s is None
