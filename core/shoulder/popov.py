@@ -133,7 +133,7 @@ def popov_estimate(case) -> PopovResult:
     if work(hi) < energy:
         # the whole strip is crushed before the normal energy is spent: the floe is not stopped
         # in 1D; Fmax is the largest force on the way (no time of max: not a rebound)
-        z = float(minimize_scalar(lambda x: -float(force(x)[0]), bounds=(0.0, hi), method="bounded",
+        z = float(minimize_scalar(lambda x: -float(force(x)[0]), bounds=(0.0, hi),
                                   options={"xatol": 1e-12}).x)
         f, a = force(z)
     else:

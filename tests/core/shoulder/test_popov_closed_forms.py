@@ -236,3 +236,28 @@ def test_popov_circular_strip_crushed_through_reports_the_largest_force_on_the_w
     assert abs(pe.area_m2 / area(pe.penetration_m) - 1) < 1e-9
     assert 0 < pe.penetration_m < z_end
     assert pe.time_of_max_s is None
+
+
+def test_popov_circular_edge_past_the_floe_radius_spends_the_rest_at_the_clipped_area():
+    """Circular edge, no strip, a 1 m floe at 1 kPa and 10 m/s: h_l at Fmax is far beyond R, where
+    eq 91's area is clipped at A_R = (4/3) R^2 / sin b_n. The energy integral closes:
+    int_0^{R cos b_n} p A dzeta = p (4/3) R^3 (pi/4 - 1/3) cos b_n / sin b_n, and the rest of
+    E (hand effective mass) is spent at the constant force p A_R, so
+    zeta_m = R cos b_n + (E - W_R) / (p A_R) and Fmax = p A_R; the time of max is the docstring's
+    local power law with k = zeta_m Fmax / E. zeta_m and the time to 1e-3: the estimate's 24-point
+    Gauss rule does not split at the kink h_l = R (observed 4.1e-4); Fmax to 1e-12."""
+    L, a, b, h, R, v, p = 100, 40, 75, 3, 1, 10, 1e3
+    inv_ship, inv_ice, vn_over_v = hand_effective_masses(L, a, b, h, R)
+    vn = v * vn_over_v
+    e = 0.5 / (inv_ship + inv_ice) * vn**2
+    cb, sb = math.cos(math.radians(b)), math.sin(math.radians(b))
+    a_r = (4 / 3) * R * R / sb
+    w_r = p * (4 / 3) * R**3 * (math.pi / 4 - 1 / 3) * cb / sb
+    zeta = R * cb + (e - w_r) / (p * a_r)
+    k = zeta * p * a_r / e
+    t = (zeta / vn) * math.sqrt(math.pi) * math.gamma(1 + 1 / k) / math.gamma(0.5 + 1 / k)
+    pe = popov_estimate(report_hull_case(L, a, b, h, R, v, 1))
+    assert pe.edge_indentation_m > 10 * R
+    assert abs(pe.penetration_m / zeta - 1) < 1e-3
+    assert abs(pe.fmax_n / (p * a_r) - 1) < 1e-12
+    assert abs(pe.time_of_max_s / t - 1) < 1e-3
