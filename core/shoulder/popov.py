@@ -137,9 +137,11 @@ def popov_estimate(case) -> PopovResult:
                                   options={"xatol": 1e-12}).x)
         f, a = force(z)
     else:
-        z = brentq(lambda x: work(x) - energy, 0.0, hi)
+        # W^0.4 is nearly linear in zeta for the laws here (W ~ zeta^2.5 for eq 91 at small h_l/R):
+        # the same root, found in fewer steps
+        z = brentq(lambda x: work(x) ** 0.4 - energy ** 0.4, 0.0, hi)
         f, a = force(z)
-        k = z * f / work(z)  # k = q + 1 of the local power law F ~ zeta^q
+        k = z * f / energy  # k = q + 1 of the local power law F ~ zeta^q (W(zeta_m) = E)
         t_max = float(z / vn) * math.sqrt(math.pi) * math.gamma(1.0 + 1.0 / k) / math.gamma(0.5 + 1.0 / k)
     return PopovResult(
         fmax_n=float(f),
