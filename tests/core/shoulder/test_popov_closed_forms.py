@@ -204,3 +204,60 @@ def test_popov_solves_its_energy_equation_for_every_contact_law(opts, label):
     assert abs(z_ode / pe.penetration_m - 1) < (1e-4 if c.thickness_cap else 1e-7), label
     tol = 1e-6 if c.edge == "angular" and not c.thickness_cap else 0.03
     assert abs(pe.time_of_max_s / t_ode - 1) < tol, (label, pe.time_of_max_s, t_ode)
+
+
+def test_popov_circular_strip_crushed_through_reports_the_largest_force_on_the_way():
+    """Circular edge with the thickness strip, a thin small floe hit fast (R 0.51 m, h 0.06 m,
+    p 1 kPa, 15 m/s: inside the API's bounds). The strip vanishes once h_b = R, at
+    zeta_end = h sin b_n + R cos b_n, and its whole work int_0^zeta_end F (quad of eq 91 typed here,
+    ~21 J) is below E = 1/2 M_e v_n^2 (~47 J): the floe is not stopped in 1D. The estimate then
+    gives the largest force on [0, zeta_end]: not below any of 200 001 sampled forces of the typed
+    law (1e-12), F and A at its penetration (1e-9), the peak inside (0, zeta_end), no time of max."""
+    from scipy.integrate import quad
+
+    from core.shoulder import validate_case
+
+    c = report_hull_case(100, 40, 75, 0.06, 0.51, 15, 1, thickness_cap=True)
+    validate_case(c)
+    pe = popov_estimate(c)
+    b = c.normal_frame_angle_rad
+    sb, cb = math.sin(b), math.cos(b)
+    R, h = c.floe_radius_m, c.thickness_m
+
+    def area(z):
+        return _eq91_area(z / cb, R, sb) - _eq91_area(max(z - h * sb, 0.0) / cb, R, sb)
+
+    z_end = h * sb + R * cb
+    w_strip, _ = quad(lambda z: c.crushing_pressure_pa * area(z), 0.0, z_end, points=[h * sb, R * cb], epsrel=1e-12)
+    assert w_strip < 0.6 * pe.energy_j  # the case is crushed through (about 21 J of 47 J)
+    f_grid = c.crushing_pressure_pa * np.array([area(z) for z in np.linspace(0.0, z_end, 200_001)])
+    assert pe.fmax_n >= f_grid.max() * (1 - 1e-12)
+    assert abs(pe.fmax_n / (c.crushing_pressure_pa * area(pe.penetration_m)) - 1) < 1e-9
+    assert abs(pe.area_m2 / area(pe.penetration_m) - 1) < 1e-9
+    assert 0 < pe.penetration_m < z_end
+    assert pe.time_of_max_s is None
+
+
+def test_popov_circular_edge_past_the_floe_radius_spends_the_rest_at_the_clipped_area():
+    """Circular edge, no strip, a 1 m floe at 1 kPa and 10 m/s: h_l at Fmax is far beyond R, where
+    eq 91's area is clipped at A_R = (4/3) R^2 / sin b_n. The energy integral closes:
+    int_0^{R cos b_n} p A dzeta = p (4/3) R^3 (pi/4 - 1/3) cos b_n / sin b_n, and the rest of
+    E (hand effective mass) is spent at the constant force p A_R, so
+    zeta_m = R cos b_n + (E - W_R) / (p A_R) and Fmax = p A_R; the time of max is the docstring's
+    local power law with k = zeta_m Fmax / E. zeta_m and the time to 1e-3: the estimate's 24-point
+    Gauss rule does not split at the kink h_l = R (observed 4.1e-4); Fmax to 1e-12."""
+    L, a, b, h, R, v, p = 100, 40, 75, 3, 1, 10, 1e3
+    inv_ship, inv_ice, vn_over_v = hand_effective_masses(L, a, b, h, R)
+    vn = v * vn_over_v
+    e = 0.5 / (inv_ship + inv_ice) * vn**2
+    cb, sb = math.cos(math.radians(b)), math.sin(math.radians(b))
+    a_r = (4 / 3) * R * R / sb
+    w_r = p * (4 / 3) * R**3 * (math.pi / 4 - 1 / 3) * cb / sb
+    zeta = R * cb + (e - w_r) / (p * a_r)
+    k = zeta * p * a_r / e
+    t = (zeta / vn) * math.sqrt(math.pi) * math.gamma(1 + 1 / k) / math.gamma(0.5 + 1 / k)
+    pe = popov_estimate(report_hull_case(L, a, b, h, R, v, 1))
+    assert pe.edge_indentation_m > 10 * R
+    assert abs(pe.penetration_m / zeta - 1) < 1e-3
+    assert abs(pe.fmax_n / (p * a_r) - 1) < 1e-12
+    assert abs(pe.time_of_max_s / t - 1) < 1e-3
