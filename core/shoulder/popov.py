@@ -14,6 +14,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.integrate import quad
 from scipy.optimize import brentq, minimize_scalar
 
 from .derived import case_geometry
@@ -31,13 +32,13 @@ _GL_W01 = 0.5 * _GL_W
 class PopovResult:
     """1D energy estimate. SI units."""
 
-    fmax_n: float  # Fmax = p A(zeta_m) [N]
+    fmax_n: float  # Fmax = p A(zeta_m), or the strip force's earlier peak (see popov_estimate) [N]
     effective_mass_kg: float  # M_e = 1/(1/M_ship + 1/M_ice) [kg]
     ship_effective_mass_kg: float
     ice_effective_mass_kg: float
     normal_speed_m_s: float  # v_n = v0 * l (= v0 sin a cos b_n) [m/s]
     energy_j: float  # 1/2 M_e v_n^2 [J]
-    penetration_m: float  # zeta_m, normal to the plate, at Fmax [m]
+    penetration_m: float  # zeta, normal to the plate, at Fmax (zeta_m unless the strip peaked first) [m]
     edge_indentation_m: float  # h_l at Fmax [m]
     area_m2: float  # contact area at Fmax [m^2]
     time_of_max_s: float | None  # time from first contact to Fmax (see popov_estimate)
@@ -62,8 +63,11 @@ def popov_estimate(case) -> PopovResult:
     zeta_m is the bracketed root of W = E. The circular edge with the thickness strip is the one
     law whose W is bounded: F = 0 once h_b = R, at zeta_end = h sin(beta_n) + R cos(beta_n). If
     W(zeta_end) < E the strip is crushed through before the energy is spent (the floe is not
-    stopped in 1D): Fmax is then the largest F on [0, zeta_end], penetration_m its zeta, and
-    time_of_max_s is None.
+    stopped in 1D): Fmax is then the largest F on [0, zeta_end]. The strip force is not monotonic
+    (it rises, then falls as the strip's area A(h_l) - A(h_b) shrinks), so also when the floe is
+    stopped at zeta_m the force may have peaked on the way: Fmax is then that peak. In both cases
+    penetration_m, edge_indentation_m and area_m2 are at the peak, and time_of_max_s is the 1D
+    time to it, t = int_0^zeta dz / sqrt(v_n^2 - 2 W(z) / M_e).
     """
     sd, fd, pg = case_geometry(case)
     n = np.array(pg.normal_body)
@@ -129,13 +133,22 @@ def popov_estimate(case) -> PopovResult:
         hi = 1.0
         while work(hi) < energy:
             hi *= 2.0
-    t_max = None
+    def largest_force(z_hi):
+        # the strip force of the circular edge rises, then falls (its area A(h_l) - A(h_b) shrinks
+        # once eq 91's A' decreases, and after h_l = R); unimodal on [0, z_hi]
+        zp = float(minimize_scalar(lambda x: -float(force(x)[0]), bounds=(0.0, z_hi), options={"xatol": 1e-12}).x)
+        return (zp, *force(zp))
+
+    def time_to(z_p):
+        # 1D motion: zeta' = sqrt(v_n^2 - 2 W(zeta) / M_e); finite on [0, z_p] since W(z_p) < E
+        return float(quad(lambda x: 1.0 / math.sqrt(max(vn * vn - 2.0 * work(x) / me, 1e-300)), 0.0, z_p,
+                          epsabs=0.0, epsrel=1e-10, limit=200)[0])
+
     if work(hi) < energy:
         # the whole strip is crushed before the normal energy is spent: the floe is not stopped
-        # in 1D; Fmax is the largest force on the way (no time of max: not a rebound)
-        z = float(minimize_scalar(lambda x: -float(force(x)[0]), bounds=(0.0, hi),
-                                  options={"xatol": 1e-12}).x)
-        f, a = force(z)
+        # in 1D; Fmax is the largest force on the way, reached at time_to(its zeta)
+        z, f, a = largest_force(hi)
+        t_max = time_to(z)
     else:
         # W^0.4 is nearly linear in zeta for the laws here (W ~ zeta^2.5 for eq 91 at small h_l/R):
         # the same root, found in fewer steps
@@ -143,6 +156,10 @@ def popov_estimate(case) -> PopovResult:
         f, a = force(z)
         k = z * f / energy  # k = q + 1 of the local power law F ~ zeta^q (W(zeta_m) = E)
         t_max = float(z / vn) * math.sqrt(math.pi) * math.gamma(1.0 + 1.0 / k) / math.gamma(0.5 + 1.0 / k)
+        if case.thickness_cap and not angular:
+            zp, fp, ap = largest_force(z)
+            if fp > f:  # the strip force peaked before the floe stopped: that peak is Fmax
+                z, f, a, t_max = zp, fp, ap, time_to(zp)
     return PopovResult(
         fmax_n=float(f),
         effective_mass_kg=float(me),

@@ -212,7 +212,8 @@ def test_popov_circular_strip_crushed_through_reports_the_largest_force_on_the_w
     zeta_end = h sin b_n + R cos b_n, and its whole work int_0^zeta_end F (quad of eq 91 typed here,
     ~21 J) is below E = 1/2 M_e v_n^2 (~47 J): the floe is not stopped in 1D. The estimate then
     gives the largest force on [0, zeta_end]: not below any of 200 001 sampled forces of the typed
-    law (1e-12), F and A at its penetration (1e-9), the peak inside (0, zeta_end), no time of max."""
+    law (1e-12), F and A at its penetration (1e-9), the peak inside (0, zeta_end), and the 1D time
+    to it, int dz / sqrt(v_n^2 - 2 W(z) / M_e) with W by quad of the typed law (1e-6)."""
     from scipy.integrate import quad
 
     from core.shoulder import validate_case
@@ -235,7 +236,51 @@ def test_popov_circular_strip_crushed_through_reports_the_largest_force_on_the_w
     assert abs(pe.fmax_n / (c.crushing_pressure_pa * area(pe.penetration_m)) - 1) < 1e-9
     assert abs(pe.area_m2 / area(pe.penetration_m) - 1) < 1e-9
     assert 0 < pe.penetration_m < z_end
-    assert pe.time_of_max_s is None
+    assert abs(pe.time_of_max_s / _strip_time(c, area, pe.penetration_m, pe) - 1) < 1e-6
+
+
+def _strip_time(c, area, z_p, pe):
+    """t = int_0^z_p dz / sqrt(v_n^2 - 2 W(z) / M_e), W(z) = int_0^z p A (quad; 1D motion)."""
+    from scipy.integrate import quad
+
+    def work(z):
+        return quad(lambda x: c.crushing_pressure_pa * area(x), 0.0, z, epsrel=1e-12, limit=200)[0]
+
+    vn, me = pe.normal_speed_m_s, pe.effective_mass_kg
+    return quad(lambda z: 1.0 / math.sqrt(vn * vn - 2.0 * work(z) / me), 0.0, z_p, epsrel=1e-10, limit=200)[0]
+
+
+def test_popov_circular_strip_that_peaks_before_the_floe_stops_reports_the_peak():
+    """Same thin small floe at 9 m/s: the strip's work (~21 J) exceeds E (~17 J), so the floe is
+    stopped at zeta_m (W(zeta_m) = E, brentq on quad of the typed eq 91 strip), but the strip force
+    peaked before: its area A(h_l) - A(h_b) shrinks as eq 91's slope falls. Fmax is that peak, not
+    F(zeta_m) (40 % lower at 9.5 m/s before this was fixed): not below any of 200 001 sampled forces
+    on [0, zeta_m] (1e-12) and above F(zeta_m) by > 5 %; the time is the 1D time to the peak (1e-4:
+    the estimate's 24-point Gauss rule for W does not split at the strip's kink h_b = 0, observed 4e-6)."""
+    from scipy.integrate import quad
+    from scipy.optimize import brentq
+
+    c = report_hull_case(100, 40, 75, 0.06, 0.51, 9, 1, thickness_cap=True)
+    pe = popov_estimate(c)
+    b = c.normal_frame_angle_rad
+    sb, cb = math.sin(b), math.cos(b)
+    R, h = c.floe_radius_m, c.thickness_m
+
+    def area(z):
+        return _eq91_area(z / cb, R, sb) - _eq91_area(max(z - h * sb, 0.0) / cb, R, sb)
+
+    def work(z):
+        return quad(lambda x: c.crushing_pressure_pa * area(x), 0.0, z, epsrel=1e-12, limit=200)[0]
+
+    z_end = h * sb + R * cb
+    assert work(z_end) > pe.energy_j  # the floe is stopped
+    z_m = brentq(lambda z: work(z) - pe.energy_j, 1e-9, z_end, xtol=1e-14)
+    f_grid = c.crushing_pressure_pa * np.array([area(z) for z in np.linspace(0.0, z_m, 200_001)])
+    assert pe.fmax_n >= f_grid.max() * (1 - 1e-12)
+    assert pe.fmax_n > 1.05 * c.crushing_pressure_pa * area(z_m)
+    assert 0 < pe.penetration_m < z_m
+    assert abs(pe.fmax_n / (c.crushing_pressure_pa * area(pe.penetration_m)) - 1) < 1e-9
+    assert abs(pe.time_of_max_s / _strip_time(c, area, pe.penetration_m, pe) - 1) < 1e-4
 
 
 def test_popov_circular_edge_past_the_floe_radius_spends_the_rest_at_the_clipped_area():
