@@ -233,3 +233,13 @@ def test_consistent_shape_accepts_the_upper_coefficient_bound_itself():
     assert 2.5 * (r * r - 1.0) == 2.0
     shape = consistent_shape(X, r, "f")
     assert abs(shape.min()) < 1e-15 and shape[100] == pytest.approx(0.0, abs=1e-15)
+
+
+def test_the_peak_is_not_the_highest_coarse_sample():
+    """Kappa 0.8605, one mode: two local maxima of max_x |M| of nearly equal height, and on the coarse grid
+    the lower one has the higher sample (refining only the best sample ends 2.5e-3 low). peak_moment_batch
+    refines several local maxima and equals the brute force (1e-11), on the right station."""
+    p, modal, peak = solve([0.8605], [0.83], 1)
+    ref = reference(0.8605, 0.83, 1, float(peak.contact_end_s[0]))
+    pm, px = batch_peaks([0.8605], [0.83], 1, peak.contact_end_s)
+    assert_peaks_equal_brute_force(pm, px, [ref])
