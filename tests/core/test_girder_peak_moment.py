@@ -192,15 +192,17 @@ def test_per_case_shapes_out_of_grid_length_order(chunk):
 
 
 def test_mixed_1d_and_2d_shapes_equal_each_single_case():
-    """girder_moment_amplitudes_batch with a shared 1-D mass shape and per-case 2-D breadth shapes
-    (R_A2 0.9 and 1.1), and the reverse (per-case 2-D mass shapes R_th 0.85, 1.15 with a 1-D breadth): each
-    case's amplitudes equal those of the case solved alone with 1-D shapes (1e-9 of its largest)."""
+    """girder_moment_amplitudes_batch with a shared 1-D mass shape and per-case 2-D breadth shapes (R_A2 0.9
+    and 1.1), per-case 2-D mass shapes (R_th 0.85, 1.15, or twice 0.83 so that the modes are shared) with a
+    1-D breadth: each case's amplitudes equal those of the case solved alone with 1-D shapes (1e-9 of its
+    largest)."""
     kappas = [0.3, 1.0]
-    for r_th, r_wp in (([0.83, 0.83], [0.9, 1.1]), ([0.85, 1.15], [0.95, 0.95])):
+    for r_th, r_wp, mass_2d in (([0.83, 0.83], [0.9, 1.1], False), ([0.85, 1.15], [0.95, 0.95], True),
+                                ([0.83, 0.83], [0.95, 0.95], True)):
         p, modal, _ = solve(kappas, r_th, 1, r_wp)
         ms_2d = np.stack([consistent_shape(X, r, "r") for r in r_th])
         bs_2d = np.stack([consistent_shape(X, r, "r") for r in r_wp])
-        ms, bs = (ms_2d[0], bs_2d) if r_th[0] == r_th[1] else (ms_2d, bs_2d[0])
+        ms, bs = (ms_2d, bs_2d[0]) if mass_2d else (ms_2d[0], bs_2d)
         amp = girder_moment_amplitudes_batch(modal, X, ms, bs, p.length_m, p.mass_kg, p.added_mass_heave,
                                              p.waterplane_area_m2)
         for i, k in enumerate(kappas):
