@@ -245,3 +245,21 @@ def test_the_peak_is_not_the_highest_coarse_sample():
     ref = reference(0.8605, 0.83, 1, float(peak.contact_end_s[0]))
     pm, px = batch_peaks([0.8605], [0.83], 1, peak.contact_end_s)
     assert_peaks_equal_brute_force(pm, px, [ref])
+
+
+def test_a_batch_with_as_many_cases_as_stations():
+    """201 cases (kappa 2 .. 4, as many as the 201 stations of the modes' grid; grid length falls with kappa,
+    so the cases are taken in reverse order): the stations are not subset with the cases. Cases 0, 100
+    and 200 equal the brute force (1e-11), and all equal the run in chunks of 100 (1e-12)."""
+    kappas = np.linspace(2.0, 4.0, X.size)
+    p, modal, peak = solve(kappas, [0.83] * X.size, 1)
+    assert modal.system.mode_grid.shape == (X.size,) and modal.system.n_cases == X.size
+    ms, bs = consistent_shape(X, 0.83, "r"), consistent_shape(X, R_WP, "r")
+    args = (modal, peak.contact_end_s, X, ms, bs, p.length_m, p.mass_kg, p.added_mass_heave, p.waterplane_area_m2)
+    pm, px = peak_moment_batch(*args)
+    pm100, px100 = peak_moment_batch(*args, chunk=100)
+    np.testing.assert_allclose(pm, pm100, rtol=1e-12)
+    np.testing.assert_array_equal(px, px100)
+    idx = [0, 100, 200]
+    refs = [reference(float(kappas[i]), 0.83, 1, float(peak.contact_end_s[i])) for i in idx]
+    assert_peaks_equal_brute_force(pm[idx], px[idx], refs)
