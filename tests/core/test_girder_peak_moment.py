@@ -8,13 +8,17 @@ shortest period on [0, t_end] (both ends included) at every station, and polishe
 local maximum within 1 % of the largest with a bounded Brent search (scipy, xatol 1e-12 s) on the
 bracketing sample interval. Sampling misses at most (pi/100)^2/2 = 5e-4 of a peak, far inside the
 1 % window, so the reference is the true maximum to ~1e-15 relative. peak_moment_batch is asserted
-equal to it to 1e-11 relative (observed <= 1e-14) and its station exactly.
+equal to it to 1e-11 relative (observed <= 2e-15) and its station exactly, except on the one case whose
+peak the fixed two station/time passes stop short of (2.4e-5, asserted <= 1e-4; see that test).
 
 Cases are built to reach the parts of the search the interior peaks of test_girder.py do not:
 contacts cut (t_end given shorter than the contact) while the moment still rises, so the peak is at
 t_end; cuts just after a local maximum, inside the last coarse-grid interval; a short contact whose
 peak comes at 0.76 s, within the first second; many local maxima (three bending modes); and batches
-of cases with per-case 2-D mass shapes in an order that is not their order of grid length, chunked.
+of cases with per-case 2-D mass shapes in an order that is not their order of grid length, chunked;
+a batch of as many cases as stations. The last tests check girder_moment_amplitudes_batch's choice
+between its shared-shape fast path and the general one (mixed 1-D/2-D shapes, shared shapes with
+case-dependent modes) against each case solved alone, and the closed upper bound of the P2 family.
 """
 
 from __future__ import annotations
