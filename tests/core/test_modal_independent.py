@@ -247,17 +247,18 @@ def test_arctic_batch_peaks_equal_the_dense_reference_for_every_chunk(chunk):
 
 @pytest.mark.parametrize("copies", [1, 10], ids=["direct grid", "recurrence"])
 def test_the_higher_hump_wins_although_its_grid_value_is_lower(copies):
-    """F_n = sin t + 0.002 sin 2t + 0.2 sin 3t has two humps; the left is higher (0.87282 > 0.86904) but on
-    the grid of 5 points per shortest period its best sample is lower than the right hump's: find_peak
-    must refine both and return the left one (Fmax 1e-14, time 1e-12 against the dense reference)."""
-    b1, w1 = np.array([1.0, 0.002, 0.2]), np.array([1.0, 2.0, 3.0])
-    dt = 2 * np.pi / 3.0 / 5
-    grid_t = np.arange(1, int(2.8 / dt)) * dt
+    """F_n = sin wt + 0.002 sin 2wt + 0.2 sin 3wt (w = 100 rad/s) has two humps; the left is higher (0.87282 >
+    0.86904) but on the grid of 5 points per shortest period its best sample is lower than the right hump's
+    (by 0.0016, more than sum_j |b_j| dt^2 = 2e-5: the band must scale with omega_j^2): find_peak must refine
+    both and return the left one (Fmax 1e-14, time 1e-12 against the dense reference)."""
+    b1, w1 = np.array([1.0, 0.002, 0.2]), 100.0 * np.array([1.0, 2.0, 3.0])
+    dt = 2 * np.pi / 300.0 / 5
+    grid_t = np.arange(1, int(0.028 / dt)) * dt
     g = force(b1, w1, grid_t)
     te = end_reference(b1, w1)
     fm, tm = peak_reference(b1, w1, te)
-    left, right = grid_t < np.pi / 2, grid_t > np.pi / 2
-    assert tm < np.pi / 2 and g[left].max() < g[right].max()  # the premise: the grid order is inverted
+    left, right = grid_t < np.pi / 200, grid_t > np.pi / 200
+    assert tm < np.pi / 200 and g[left].max() < g[right].max() - np.abs(b1).sum() * dt**2  # the premise
     b, w = np.tile(b1, (copies, 1)), np.tile(w1, (copies, 1))
     pk = find_peak(synthetic(b, w), points_per_period=5)
     np.testing.assert_allclose(pk.fmax_n, fm, rtol=1e-14)
@@ -284,6 +285,21 @@ def test_end_of_contact_from_either_bracket_end_within_eight_iterations():
     for x0 in (lo, hi, 0.5 * (lo + hi)):
         got = _end_of_contact(b, w, lo.copy(), hi.copy(), x0.copy(), max_iter=8)
         np.testing.assert_allclose(got, te, rtol=1e-14)
+
+
+@pytest.mark.parametrize("frac", [0.2, 0.5])
+def test_end_of_contact_from_far_below_the_zero_within_fourteen_iterations(frac):
+    """_end_of_contact on 4 ARCTIC cases started at the bracket's low end frac t_max, far from the zero
+    (Halley's and Newton's steps can leave the bracket there: bisection must take over): the first zero of
+    F_n to 1e-14 relative within 14 iterations (8 to 10 needed; bisection alone would need ~45)."""
+    sol = solve_modal(build_system(arctic(kappa=np.array([0.05, 0.3, 1.0, 4.0]), bending_modes=3)))
+    b, w = sol.b_j, sol.omega_j
+    te = np.array([end_reference(b[i], w[i]) for i in range(4)])
+    tm = np.array([peak_reference(b[i], w[i], te[i])[1] for i in range(4)])
+    lo, hi = frac * tm, 1.02 * te
+    assert all(force(b[i], w[i], lo[i]) > 0 >= force(b[i], w[i], hi[i]) for i in range(4))
+    got = _end_of_contact(b, w, lo.copy(), hi.copy(), lo.copy(), max_iter=14)
+    np.testing.assert_allclose(got, te, rtol=1e-14)
 
 
 @pytest.mark.parametrize("offset", [-0.9, -0.5, 0.5, 0.9])
@@ -341,6 +357,23 @@ def test_recurrence_grid_gives_the_first_sign_change_for_every_block_offset():
         ref.append(int(np.argmax(f <= 0.0)) + 1)
     np.testing.assert_array_equal(k_end, ref)
     assert len(set(np.mod(ref, 16))) == 16  # the premise: every offset within a block occurs
+
+
+def test_a_large_batch_with_a_long_contact_keeps_every_grid_row():
+    """300 cases of F_n = sin t + 0.01 sin(omega t), omega 200-220 rad/s (about 1200 grid points, so the
+    recurrence's row buffer grows several times with more cases than its first 129 rows): every row of
+    cases 0, 150 and 299 equals the direct sine sum (1e-12) and every k_end is the first k >= 1 with F <= 0."""
+    w = np.column_stack([np.ones(300), np.linspace(200.0, 220.0, 300)])
+    b = np.column_stack([np.ones(300), np.full(300, 0.01)])
+    dt = 2 * np.pi / w.max(axis=1) / 12
+    rows, k_end = _force_grid(b, w, dt)
+    k = np.arange(rows.shape[0])
+    assert rows.shape[0] > 1000
+    for i in (0, 150, 299):
+        direct = np.sin(np.outer(k * dt[i], w[i])) @ b[i]
+        assert np.max(np.abs(rows[:, i] - direct)) < 1e-12 * np.abs(b[i]).sum()
+    ref = [int(np.argmax(np.sin(np.outer(k[1:] * dt[i], w[i])) @ b[i] <= 0.0)) + 1 for i in range(300)]
+    np.testing.assert_array_equal(k_end, ref)
 
 
 def test_the_grid_cap_refuses_a_zero_beyond_it_and_finds_one_before_it():
