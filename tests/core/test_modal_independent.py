@@ -164,6 +164,17 @@ def test_newton_converges_within_fourteen_iterations():
         np.testing.assert_allclose(sig[i], roots_reference(cf[i], c[i], w2[i]), rtol=1e-13, atol=0)
 
 
+def test_iteration_limit_holds_in_every_chunk():
+    """Stopped after 3 iterations (no root has converged yet), 12 cases in chunks of 5 give the same
+    unconverged roots as in one chunk (1e-15; the iteration is elementwise until roots converge), and those
+    differ from P's zeros by more than 1e-9: the chunks use the limit they are given."""
+    cf, c, w2 = random_poles(12, 3, seed=13)
+    ref = np.array([roots_reference(cf[i], c[i], w2[i]) for i in range(12)])
+    whole, parts = find_roots(cf, c, w2, max_iter=3), find_roots(cf, c, w2, max_iter=3, chunk=5)
+    np.testing.assert_allclose(parts, whole, rtol=1e-15)
+    assert np.max(np.abs(parts - ref) / np.abs(ref)) > 1e-9
+
+
 def test_residues_are_one_over_h_prime_and_sum_to_one():
     """solve_modal on 12 synthetic cases: a_j = 1 / H'(sigma_j) with H' written here at P's zeros (1e-12
     relative or 1e-15 absolute: a root close to its pole has a tiny, sensitive residue), sum_j a_j = 1 (1e-12),
