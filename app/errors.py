@@ -68,16 +68,32 @@ def json_safe(value: Any) -> Any:
     return str(value)
 
 
-def _internal(part: Any) -> bool:
-    """A loc element that pydantic adds for a union branch, not a field of the user's JSON."""
+def _model_names() -> frozenset[str]:
+    """Class names of every pydantic model defined so far (pydantic names a union branch by its model)."""
+    from pydantic import BaseModel
+
+    names, todo = set(), [BaseModel]
+    while todo:
+        cls = todo.pop()
+        for sub in cls.__subclasses__():
+            names.add(sub.__name__)
+            todo.append(sub)
+    return frozenset(names)
+
+
+def _internal(part: Any, models: frozenset[str] = frozenset()) -> bool:
+    """A loc element that pydantic adds for a union branch, not a field of the user's JSON. A model's
+    class name counts only when it is one of ``models``: a key of the user's own dict may be any
+    word ("A" as a ``ranges`` key of a synthesis was dropped from the error's loc before)."""
     return isinstance(part, str) and (
-        "[" in part or "(" in part or (part[:1].isupper() and part.isidentifier())
+        "[" in part or "(" in part or part in models
         or part in ("float", "int", "str", "bool", "list", "dict", "none", "function-after", "function-before"))
 
 
 def clean_loc(loc, kinds: frozenset[str] = frozenset(), tagged: bool = False) -> list:
     """The user's path: without pydantic's union-branch names and the job-kind tag after ``body``."""
-    out = [p for p in loc if not _internal(p)]
+    models = _model_names()
+    out = [p for p in loc if not _internal(p, models)]
     if tagged and len(out) >= 2 and out[0] == "body" and out[1] in kinds:
         out.pop(1)
     return out

@@ -114,6 +114,18 @@ def test_list_bounds_are_422_at_the_query_parameter(client, query, loc):
     assert [e["loc"] for e in r.json()["detail"]] == [loc]
 
 
+def test_error_locations_keep_the_users_own_dict_keys(client):
+    """A ranges key that looks like a model name ("A", "Ship") stays in the loc (found by the fuzzer:
+    uppercase words were dropped as if pydantic had added them for a union branch)."""
+    from app.schemas.synthesis import RULE_SYNTHESIS_EXAMPLE
+
+    for key in ("A", "Ship", "speed_kn"):
+        text = json.dumps({**RULE_SYNTHESIS_EXAMPLE, "ranges": {key: {"min": 1, "max": 1e308}}}).replace("1e+308", "NaN")
+        r = client.post("/api/v1/rules/synthesis", content=text, headers={"content-type": "application/json"})
+        assert r.status_code == 422, r.text
+        assert ["body", "ranges", key, "max"] in [e["loc"] for e in r.json()["detail"]], (key, r.json())
+
+
 def test_error_locations_name_user_fields_not_pydantic_internals(client):
     body = {**ARCTIC_EXAMPLE, "ship": {**ARCTIC_EXAMPLE["ship"], "mass_distribution": {"x_over_l": [0, 1]}}}
     r = client.post("/api/v1/headon", json=body)
