@@ -165,7 +165,11 @@ def simulate_adaptive(dof, a, expo, k, crushing, t_cap, rtol, t_fast, delta_ref,
             ev_reload.direction, ev_reload.terminal = 1.0, True
             events = [ev_loss, ev_reload]
         else:
-            ev_touch = make_level(u_p)
+            # touch at delta = u_p, with the reload's 1e-12 relative guard: the loss of contact that
+            # started this free flight is at u_p, so delta may start a rounding above u_p (4e-16 m
+            # seen), dip below and rise again within the first step; an event at u_p itself then
+            # sees no upward crossing, the ship passes the ice edge and the ram runs to the time cap
+            ev_touch = make_level(u_p + 1e-12 * max(d_max, delta_ref))
             ev_touch.direction, ev_touch.terminal = 1.0, True
             events = [ev_touch]
         sol = solve_ivp(rhs, (t0, t_cap), y, method="DOP853", rtol=rtol, atol=atol, max_step=max_step,
