@@ -130,8 +130,9 @@ class ModalSolution:
         return np.einsum("nj,njm->nm", self.b_j, np.sin(self.omega_j[:, :, None] * t[:, None, :]))
 
     def force_rate_n_s(self, t_s):
-        """dF_n/dt [N/s]."""
+        """dF_n/dt = sum_j b_j omega_j cos(omega_j t) [N/s]; ``t_s`` shape (n, m) or (m,)."""
         t = np.asarray(t_s, dtype=float)
+        t = np.broadcast_to(t, (self.b_j.shape[0],) + t.shape[-1:]) if t.ndim == 1 else t
         return np.einsum("nj,njm->nm", self.b_j * self.omega_j, np.cos(self.omega_j[:, :, None] * t[:, None, :]))
 
     def coordinate_amplitudes(self, label: str) -> np.ndarray:

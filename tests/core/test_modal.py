@@ -208,7 +208,7 @@ def test_derivatives_and_the_free_mass_response_eqs_12_31():
         assert np.max(np.abs(v[1:-1] - (q[2:] - q[:-2]) / (2 * h))) < 1e-5 * np.max(np.abs(v))
         assert np.max(np.abs(a[1:-1] - (v[2:] - v[:-2]) / (2 * h))) < 1e-5 * np.max(np.abs(a))
     f = sol.force_n(t)[0]
-    fr = sol.force_rate_n_s(t[None, :])[0]  # (n, m) times: unlike force_n it does not broadcast (m,)
+    fr = sol.force_rate_n_s(t)[0]
     assert np.max(np.abs(fr[1:-1] - (f[2:] - f[:-2]) / (2 * h))) < 1e-5 * np.max(np.abs(fr))
     gain = np.array([2.5e-8])
     u2 = sol.free_mass_displacement(gain, t, 2)[0]

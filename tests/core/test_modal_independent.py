@@ -420,12 +420,13 @@ def test_series_and_its_derivatives_for_flat_and_per_candidate_times():
 
 def test_force_of_a_batch_on_shared_times_and_the_default_free_mass_displacement():
     """force_n on times (m,) shared by 5 cases (4 roots each) equals sum_j b_j sin(omega_j t) per case (1e-13);
-    force_rate_n_s on (n, m) times equals sum_j b_j omega_j cos(omega_j t) (1e-13); free_mass_displacement
+    force_rate_n_s on (n, m) times, and on the same times (m,) shared by the batch, equals sum_j b_j omega_j cos(omega_j t) (1e-13); free_mass_displacement
     without a derivative is u(t) = -gain sum_j b_j (t / omega_j - sin(omega_j t) / omega_j^2) (eqs 12, 31; 1e-13)."""
     sol = solve_modal(build_system(arctic(kappa=np.array([0.1, 0.5, 1.0, 2.0, 3.0]), bending_modes=1)))
     t = np.linspace(0.0, 1.5, 7)
     f = sol.force_n(t)
     fr = sol.force_rate_n_s(np.tile(t, (5, 1)))
+    np.testing.assert_array_equal(sol.force_rate_n_s(t), fr)  # times (m,) shared by the batch, as force_n
     gain = np.array([1e-8, 2e-8, 3e-8, 4e-8, 5e-8])
     u = sol.free_mass_displacement(gain, t)
     assert sol.b_j.shape == (5, 4) and f.shape == (5, 7)
