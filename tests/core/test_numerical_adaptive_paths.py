@@ -1,0 +1,215 @@
+"""core/headon/numerical/adaptive.py: the reload search, cancellation polling, the history's ends and the
+free-flight segments of a ram with several contacts (docs/theory.md §6).
+
+_first_crossing is checked on synthetic dense outputs whose crossing of the level is known in closed form.
+The multi-contact ram is a two-DOF surge + hull-mode system (a light, fast mode carries the contact, the
+heavy surge keeps closing in): in two-way crushing the law is elastic, so the total energy
+sum m_i (q_i'^2 + omega_i^2 q_i^2) / 2 + W(delta), W the work of eq 38 / the series split, is conserved
+through loading, free flight and re-contact; at the end (delta <= 0) it is all kinetic and modal energy.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from core.headon.numerical import adaptive
+from core.headon.numerical.adaptive import (
+    RELOAD_SAMPLES_PER_STEP,
+    _first_crossing,
+    simulate_adaptive,
+)
+from core.headon.numerical.dof import Dof
+from core.headon.numerical.limits import RamCancelled
+
+LEVEL = 0.08
+
+
+class _Dense:
+    """Dense output of one coordinate q(t) = delta(t) given as a python function (same value batched or alone)."""
+
+    def __init__(self, steps, fn):
+        self.t = np.asarray(steps, dtype=float)
+        self.fn = fn
+
+    def sol(self, t):
+        q = self.fn(np.asarray(t, dtype=float))
+        return np.atleast_1d(q)[None, ...] if np.ndim(t) else np.array([q])
+
+
+def _crossing(steps, fn, level=LEVEL):
+    return _first_crossing(_Dense(steps, fn), np.array([1.0]), 1, float(steps[0]), float(steps[-1]), level)
+
+
+@pytest.mark.parametrize("t_cross", [0.013, 0.09, 0.4711, 1.7])
+def test_first_crossing_of_a_sine_is_its_closed_form(t_cross):
+    """delta = LEVEL + 1e-3 sin(w (t - t_c)) rises through LEVEL at t_c (w = 1 rad/s, first rise after 0):
+    found to 1e-14 s in the first sub-interval of a step, the second, a later one, and in a later step
+    (steps 0, 1, 2)."""
+    t = _crossing([0.0, 1.0, 2.0], lambda t: LEVEL + 1e-3 * np.sin(t - t_cross))
+    assert t == pytest.approx(t_cross, abs=1e-14)
+
+
+def test_first_crossing_with_a_single_step_of_two_points():
+    """A dense output of one step (two step times) is searched too: crossing of a line at 0.3 (1e-14)."""
+    assert _crossing([0.0, 1.0], lambda t: LEVEL + 1e-2 * (t - 0.3)) == pytest.approx(0.3, abs=1e-14)
+    assert _crossing([0.0], lambda t: LEVEL + 1e-2 * (t - 0.3)) is None  # no step: nothing to search
+
+
+def test_first_crossing_finds_a_ripple_seen_by_one_sample_only():
+    """A hull-mode ripple that rises above D and falls back within 1/8 of a sample spacing, centred on the
+    k-th dense-output sample of the step (k = 1, 5, 16; RELOAD_SAMPLES_PER_STEP per step): the rise of the
+    parabola LEVEL + c - (t - t_k)^2 through LEVEL, t_k - sqrt(c), to 1e-13 s."""
+    h = 1.0 / RELOAD_SAMPLES_PER_STEP
+    c = (h / 16.0) ** 2
+    for k in (1, 5, 16):
+        t_k = k * h
+        t = _crossing([0.0, 1.0, 2.0], lambda t, t_k=t_k: LEVEL + c - (t - t_k) ** 2)
+        assert t == pytest.approx(t_k - math.sqrt(c), abs=1e-13), k
+
+
+def test_first_crossing_ignores_a_touch_of_the_level():
+    """delta reaching D exactly at a sample without exceeding it (a tangent touch) is no reload."""
+    h = 1.0 / RELOAD_SAMPLES_PER_STEP
+    assert _crossing([0.0, 1.0], lambda t: LEVEL - (t - 4 * h) ** 2) is None
+    assert _crossing([0.0, 1.0], lambda t: LEVEL - 1e-3 * (1.0 + 0.0 * t)) is None  # always below
+
+
+# ---------------------------------------------------------------- surge-only ram (as test_numerical_solvers)
+
+S = 0.5
+G_S = 2.0e-7
+V = 2.0
+A_LIN, K_ICE = 1.0e8, 1.0e9
+KEQ = 1.0 / (1.0 / A_LIN + 1.0 / K_ICE)
+W_E = math.sqrt(S * G_S * K_ICE)
+T_E = 2.0 * math.pi / W_E
+
+
+def _dof(labels, omega2, gain, s, v0, surge=1, floe=None):
+    row = lambda x: np.array([x], dtype=float)
+    gain = row(gain)
+    s = row(s)
+    return Dof(labels=tuple(labels), omega2=row(omega2), gain=gain, s=s, v0=row(v0), g_mu1=np.full(1, 0.8),
+               g_mu2=np.full(1, 0.6), length_m=np.full(1, 100.0), surge=surge, floe_surge=floe,
+               stiffness_sum=np.sum(-gain * s, axis=-1))
+
+
+def _surge():
+    return _dof(["bow_heave", "surge"], [0.0, 0.0], [0.0, -G_S], [0.0, S], [0.0, V])
+
+
+def test_cancel_hook_is_polled_every_cancel_poll_steps_evaluations(monkeypatch):
+    """should_cancel() is asked once per CANCEL_POLL_STEPS (set to 16 here) right-hand-side evaluations (two-way linear ram:
+    one contact-law call per evaluation, counted here), and True raises RamCancelled at that point."""
+    calls = {"law": 0, "poll": 0}
+    law = adaptive.load_force_scalar_n
+
+    def counted_law(*args):
+        calls["law"] += 1
+        return law(*args)
+
+    def never():
+        calls["poll"] += 1
+        return False
+
+    monkeypatch.setattr(adaptive, "load_force_scalar_n", counted_law)
+    monkeypatch.setattr(adaptive, "CANCEL_POLL_STEPS", 16)
+    simulate_adaptive(_surge(), A_LIN, 1.0, K_ICE, "two-way", 30.0, 1e-11, T_E, 0.1, should_cancel=never)
+    assert calls["law"] > 3 * 16
+    assert calls["poll"] == calls["law"] // 16
+    calls["law"] = 0
+    with pytest.raises(RamCancelled):
+        simulate_adaptive(_surge(), A_LIN, 1.0, K_ICE, "two-way", 30.0, 1e-11, T_E, 0.1, should_cancel=lambda: True)
+    assert calls["law"] == 16 - 1  # the 16th evaluation is cancelled before its contact law
+
+
+def test_history_holds_the_end_states_outside_the_ram_and_records_d_on_unloading():
+    """Irreversible linear ram: times before 0 give the initial state (no indentation, surge velocity V),
+    times after the end the final state (not an extrapolation); on the elastic unloading branch
+    max_indentation_m is D = s v / omega (eq 38 half sine, 1e-9)."""
+    ev, d_max, t_dmax, t_end, _, _ = simulate_adaptive(_surge(), A_LIN, 1.0, K_ICE, "irreversible", 30.0, 1e-11,
+                                                       T_E, 0.1)
+    w = math.sqrt(S * G_S * KEQ)
+    assert d_max == pytest.approx(S * V / w, rel=1e-9)
+    h = ev.history(np.array([-0.5 * t_end, -1e-3, 0.0, t_end, t_end + 1e-3, 2.0 * t_end]))
+    np.testing.assert_array_equal(h["indentation_m"][:2], [h["indentation_m"][2]] * 2)
+    np.testing.assert_array_equal(h["surge_velocity_m_s"][:3], [V] * 3)
+    np.testing.assert_array_equal(h["indentation_m"][4:], [h["indentation_m"][3]] * 2)
+    np.testing.assert_array_equal(h["surge_velocity_m_s"][4:], [h["surge_velocity_m_s"][3]] * 2)
+    t_unload = np.linspace(t_dmax + 0.01 * (t_end - t_dmax), t_end, 7)
+    np.testing.assert_allclose(ev.history(t_unload)["max_indentation_m"], S * V / w, rtol=1e-9)
+
+
+# ---------------------------------------------------------------- several contacts: free flight and re-contact
+
+M_SHIP, M_MODE = 5.0e6, 2.0e4  # surge and modal masses [kg]
+A_STIFF = 1.0e9  # crushing [N/m], n = 1: keq = 5e8 N/m, the mode bounces (sqrt(keq / M_MODE) = 158 rad/s)
+W_MODE = 40.0  # [rad/s]
+S_MODE = 1.0
+
+
+def _two_dof(v=1.0):
+    """Surge (mass M_SHIP, s = S) and a hull mode (mass M_MODE, omega W_MODE, s = S_MODE): gain_i = -s_i / m_i,
+    so m_i q_i'' = -m_i omega_i^2 q_i - s_i F(delta), delta = S x + S_MODE eta (conservative)."""
+    return _dof(["bow_heave", "surge", "mode1"], [0.0, 0.0, W_MODE**2], [0.0, -S / M_SHIP, -S_MODE / M_MODE],
+                [-0.8, S, S_MODE], [0.0, v, 0.0])  # bow_heave: inert (gain 0, at rest), for the history only
+
+
+def _energy(q, qd, a):
+    m = np.array([M_SHIP, M_MODE])
+    w2 = np.array([0.0, W_MODE**2])
+    delta = q @ np.array([S, S_MODE])
+    work = np.where(delta > 0, 0.5 * (1.0 / (1.0 / a + 1.0 / K_ICE)) * delta**2, 0.0)  # eq 38 spring
+    return np.sum(0.5 * m * (qd**2 + w2 * q**2), axis=-1) + work
+
+
+def _run_two_dof(crushing):
+    return simulate_adaptive(_two_dof(1.0), A_STIFF, 1.0, K_ICE, crushing, 60.0, 1e-11, 2.0 * math.pi / W_MODE, 0.05)
+
+
+def test_two_way_ram_with_several_contacts_conserves_energy():
+    """Two-way linear crushing (eq 38) is elastic: the light mode bounces off the ice and comes back while the
+    heavy surge keeps closing in, so the ram has several contacts with free flight between them; the total
+    energy stays M v^2 / 2 to 1e-7 on every segment (dense output, 50 times each), contacts and free
+    flights alike, and the history's force is 0 inside the free segments."""
+    ev, _d_max, _, t_end, n_contacts, _ = _run_two_dof("two-way")
+    assert n_contacts >= 3
+    free = [seg for seg in ev.segments if seg[3] == "free"]
+    assert len(free) >= 2
+    e0 = 0.5 * M_SHIP * 1.0**2
+    for t0, t1, sol, _, _, _ in ev.segments:
+        y = sol(np.linspace(t0, t1, 50))
+        np.testing.assert_allclose(_energy(y[1:3].T, y[4:].T, A_STIFF), e0, rtol=1e-7)
+    t_free = np.concatenate([np.linspace(t0, t1, 7)[1:-1] for t0, t1, *_ in free])
+    np.testing.assert_array_equal(ev.history(t_free)["normal_force_n"], 0.0)
+    assert t_end == ev.segments[-1][1]
+
+
+def test_irreversible_ram_with_several_contacts_loses_energy_only_while_crushing():
+    """Irreversible crushing: the elastic unloading (F = k_ice (delta - u_p)) and the free flights conserve
+    kinetic + modal + k_ice (delta - u_p)^2 / 2 (1e-7 relative to M v^2 / 2); the energy only drops on the
+    crushing segments; the mode's bounces give several contacts: elastic -> free -> elastic (touch at u_p)
+    -> crushing again (reload at D)."""
+    ev, _d_max, _, _t_end, n_contacts, _ = _run_two_dof("irreversible")
+    assert n_contacts >= 3
+    regimes = [seg[3] for seg in ev.segments]
+    assert "free" in regimes and regimes.count("load") >= 2
+    m = np.array([M_SHIP, M_MODE])
+    w2 = np.array([0.0, W_MODE**2])
+    e0 = 0.5 * M_SHIP
+    previous = e0 * (1.0 + 1e-9)
+    for t0, t1, sol, regime, _, u_p in ev.segments:
+        y = sol(np.linspace(t0, t1, 50))
+        q, qd = y[1:3].T, y[4:].T
+        delta = q @ np.array([S, S_MODE])
+        f_load = delta / (1.0 / A_STIFF + 1.0 / K_ICE)  # eq 38; the ice stores F^2 / (2 k_ice)
+        e = np.sum(0.5 * m * (qd**2 + w2 * q**2), axis=-1) + {
+            "load": 0.5 * f_load**2 / K_ICE, "free": 0.0 * delta, "elastic": 0.5 * K_ICE * (delta - u_p) ** 2}[regime]
+        assert e[0] <= previous + 1e-7 * e0, regime
+        conserved = regime != "load"
+        np.testing.assert_array_less(np.abs(e - e[0]) * conserved, 1e-7 * e0)
+        previous = e[-1]
+    assert previous < e0 * (1.0 - 1e-3)  # crushing dissipated energy
