@@ -22,7 +22,7 @@ from core.headon.numerical.adaptive import (
     simulate_adaptive,
 )
 from core.headon.numerical.dof import Dof
-from core.headon.numerical.limits import RamCancelled
+from core.headon.numerical.limits import NumericalRamError, RamCancelled
 
 LEVEL = 0.08
 
@@ -75,6 +75,29 @@ def test_first_crossing_ignores_a_touch_of_the_level():
     h = 1.0 / RELOAD_SAMPLES_PER_STEP
     assert _crossing([0.0, 1.0], lambda t: LEVEL - (t - 4 * h) ** 2) is None
     assert _crossing([0.0, 1.0], lambda t: LEVEL - 1e-3 * (1.0 + 0.0 * t)) is None  # always below
+
+
+class _ShiftedDense(_Dense):
+    """As _Dense, the value alone (scalar t) shifted by ``shift`` against the batched one."""
+
+    def __init__(self, steps, fn, shift):
+        super().__init__(steps, fn)
+        self.shift = shift
+
+    def sol(self, t):
+        out = super().sol(t)
+        return out + self.shift if np.ndim(t) == 0 else out
+
+
+@pytest.mark.parametrize("shift", [0.5, 1e-4])
+def test_first_crossing_at_the_low_end_when_the_scalar_value_is_already_above(shift):
+    """Batched samples of delta = LEVEL + 1e-3 (t - 0.3) first exceed LEVEL at the sample after 0.3; if the
+    scalar evaluation brentq would use is above LEVEL already at the sample before (shifted by 1e-4 or
+    0.5 against the batched one, more than the 5e-5 below LEVEL there), the crossing is that low end (exact)."""
+    h = 1.0 / RELOAD_SAMPLES_PER_STEP
+    sol = _ShiftedDense([0.0, 1.0], lambda t: LEVEL + 1e-3 * (t - 0.3), shift)
+    t = _first_crossing(sol, np.array([1.0]), 1, 0.0, 1.0, LEVEL)
+    assert t == h * math.floor(0.3 / h)
 
 
 # ---------------------------------------------------------------- surge-only ram (as test_numerical_solvers)
@@ -175,10 +198,13 @@ def test_two_way_ram_with_several_contacts_conserves_energy():
     heavy surge keeps closing in, so the ram has several contacts with free flight between them; the total
     energy stays M v^2 / 2 to 1e-7 on every segment (dense output, 50 times each), contacts and free
     flights alike, and the history's force is 0 inside the free segments."""
-    ev, _d_max, _, t_end, n_contacts, _ = _run_two_dof("two-way")
-    assert n_contacts >= 3
+    ev, _d_max, _, t_end, n_contacts, n_steps = _run_two_dof("two-way")
+    regimes = [seg[3] for seg in ev.segments]
+    assert set(regimes) == {"load", "free"}
     free = [seg for seg in ev.segments if seg[3] == "free"]
     assert len(free) >= 2
+    assert n_contacts == 1 + len(free)  # each free flight inside the ram ends in a new contact
+    assert n_steps == sum(len(seg[2].ts) - 1 for seg in ev.segments)  # DOP853 steps of all segments
     e0 = 0.5 * M_SHIP * 1.0**2
     for t0, t1, sol, _, _, _ in ev.segments:
         y = sol(np.linspace(t0, t1, 50))
@@ -213,3 +239,12 @@ def test_irreversible_ram_with_several_contacts_loses_energy_only_while_crushing
         np.testing.assert_array_less(np.abs(e - e[0]) * conserved, 1e-7 * e0)
         previous = e[-1]
     assert previous < e0 * (1.0 - 1e-3)  # crushing dissipated energy
+
+
+def test_a_ram_cut_by_the_time_cap_says_so():
+    """A cap (0.5 s) below the contact duration of the linear ram (pi / omega = 1.04 s): NumericalRamError on max_time_s
+    whose message names the simulated-time cap and its value (not a chattering ram)."""
+    with pytest.raises(NumericalRamError) as ex:
+        simulate_adaptive(_surge(), A_LIN, 1.0, K_ICE, "two-way", 0.5, 1e-11, T_E, 0.1)
+    assert ex.value.field == "max_time_s"
+    assert "simulated-time cap of 0.5 s" in str(ex.value)
