@@ -248,3 +248,79 @@ def test_a_ram_cut_by_the_time_cap_says_so():
         simulate_adaptive(_surge(), A_LIN, 1.0, K_ICE, "two-way", 0.5, 1e-11, T_E, 0.1)
     assert ex.value.field == "max_time_s"
     assert "simulated-time cap of 0.5 s" in str(ex.value)
+
+
+# ---------------------------------------------------------------- grazing: an event at the restart point itself
+
+W1, W2, M1, M2 = 40.0, 5.0, 2.0e4, 5.0e4  # two hull modes [rad/s], [kg]
+V_SURGE, V1 = 1.0, 1.0
+
+
+def _grazing_dof():
+    """Surge at V_SURGE and two modes (s = 1) started so that delta' = S V_SURGE + V1 + V2 = 0 at t = 0 with
+    delta''' = -(W1^2 V1 + W2^2 V2) < 0: delta leaves 0 downwards with zero rate, the loss event fires at the
+    start point itself (grazing), while the surge still closes in (the ram goes on: free flight, contacts)."""
+    v2 = -(S * V_SURGE + V1)
+    return _dof(["bow_heave", "surge", "mode1", "mode2"], [0.0, 0.0, W1**2, W2**2],
+                [0.0, -S / M_SHIP, -1.0 / M1, -1.0 / M2], [-0.8, S, 1.0, 1.0], [0.0, V_SURGE, V1, v2])
+
+
+def _segment_energies(ev, crushing):
+    """(regime, energies at 50 times) per segment: kinetic + modal + the ice's stored energy (eq 38 law:
+    F^2 / (2 k_ice) crushing, k_ice (delta - u_p)^2 / 2 elastic; two-way: the eq 38 spring keq delta^2 / 2)."""
+    m = np.array([M_SHIP, M1, M2])
+    w2 = np.array([0.0, W1**2, W2**2])
+    keq = 1.0 / (1.0 / A_STIFF + 1.0 / K_ICE)
+    out = []
+    for t0, t1, sol, regime, _, u_p in ev.segments:
+        y = sol(np.linspace(t0, t1, 50))
+        q, qd = y[1:4].T, y[5:].T
+        delta = q @ np.array([S, 1.0, 1.0])
+        pos = np.maximum(delta, 0.0)
+        stored = {"two-way": 0.5 * keq * pos**2, "irreversible": {
+            "load": 0.5 * (keq * pos) ** 2 / K_ICE, "free": 0.0 * delta,
+            "elastic": 0.5 * K_ICE * (delta - u_p) ** 2}[regime]}[crushing]
+        out.append((regime, np.sum(0.5 * m * (qd**2 + w2 * q**2), axis=-1) + stored))
+    return out
+
+
+def _run_grazing(crushing):
+    return simulate_adaptive(_grazing_dof(), A_STIFF, 1.0, K_ICE, crushing, 60.0, 1e-11, 2.0 * math.pi / W1, 0.05)
+
+
+def test_grazing_start_is_stepped_over_and_the_two_way_ram_conserves_energy():
+    """The first segment is the grazing step over t_skip = 1e-4 t_fast in the same regime, classified as
+    free flight (delta < 0); then free flights and contacts; two-way crushing conserves the total energy
+    (1e-7 of the initial one) on every segment; the contact count is 1 + the free flights."""
+    ev, _, _, _t_end, n_contacts, _ = _run_grazing("two-way")
+    t_fast = 2.0 * math.pi / W1
+    assert ev.segments[0][3] == "load" and ev.segments[0][1] - ev.segments[0][0] == pytest.approx(1e-4 * t_fast,
+                                                                                                  rel=1e-12)
+    assert ev.segments[1][3] == "free"
+    y = ev.segments[0][2](ev.segments[0][1])
+    assert float(np.array([-0.8, S, 1.0, 1.0]) @ y[:4]) < 0.0
+    regimes = [seg[3] for seg in ev.segments]
+    assert n_contacts == 1 + regimes.count("free") >= 3
+    e0 = 0.5 * (M_SHIP * V_SURGE**2 + M1 * V1**2 + M2 * (S * V_SURGE + V1) ** 2)
+    for regime, e in _segment_energies(ev, "two-way"):
+        np.testing.assert_allclose(e, e0, rtol=1e-7, err_msg=regime)
+
+
+def test_grazing_in_irreversible_crushing_keeps_the_energy_balance():
+    """Irreversible crushing from the grazing start: free flight, elastic segments (some of them grazing
+    steps of t_skip at u_p) and crushing; energy conserved (1e-7 of the initial) on free and elastic segments,
+    never gained across segments, lost only while crushing."""
+    ev, _, _, _t_end, n_contacts, _ = _run_grazing("irreversible")
+    t_fast = 2.0 * math.pi / W1
+    regimes = [seg[3] for seg in ev.segments]
+    assert regimes[:2] == ["load", "free"] and set(regimes) == {"load", "elastic", "free"}
+    assert any(seg[3] == "elastic" and seg[1] - seg[0] == pytest.approx(1e-4 * t_fast, rel=1e-12)
+               for seg in ev.segments)
+    assert n_contacts == 1 + regimes.count("free")
+    e0 = 0.5 * (M_SHIP * V_SURGE**2 + M1 * V1**2 + M2 * (S * V_SURGE + V1) ** 2)
+    previous = e0
+    for regime, e in _segment_energies(ev, "irreversible"):
+        assert e[0] <= previous + 1e-7 * e0, regime
+        np.testing.assert_array_less(np.abs(e - e[0]) * (regime != "load"), 1e-7 * e0)
+        previous = e[-1]
+    assert previous < e0 * (1.0 - 1e-3)
