@@ -324,3 +324,23 @@ def test_grazing_in_irreversible_crushing_keeps_the_energy_balance():
         np.testing.assert_array_less(np.abs(e - e[0]) * (regime != "load"), 1e-7 * e0)
         previous = e[-1]
     assert previous < e0 * (1.0 - 1e-3)
+
+
+def test_step_budget_is_twelve_evaluations_per_step(monkeypatch):
+    """max_steps allows 12 max_steps right-hand-side evaluations (DOP853: 12 per step): with E the evaluations
+    of the two-way linear ram (one contact-law call each, counted), a budget of ceil(E / 12) steps runs
+    it, one of (E - 1) // 12 steps (12 max_steps < E) raises NumericalRamError on 'body'."""
+    calls = {"law": 0}
+    law = adaptive.load_force_scalar_n
+
+    def counted_law(*args):
+        calls["law"] += 1
+        return law(*args)
+
+    monkeypatch.setattr(adaptive, "load_force_scalar_n", counted_law)
+    simulate_adaptive(_surge(), A_LIN, 1.0, K_ICE, "two-way", 30.0, 1e-11, T_E, 0.1)
+    e = calls["law"]
+    simulate_adaptive(_surge(), A_LIN, 1.0, K_ICE, "two-way", 30.0, 1e-11, T_E, 0.1, max_steps=-(-e // 12))
+    with pytest.raises(NumericalRamError) as ex:
+        simulate_adaptive(_surge(), A_LIN, 1.0, K_ICE, "two-way", 30.0, 1e-11, T_E, 0.1, max_steps=(e - 1) // 12)
+    assert ex.value.field == "body"
