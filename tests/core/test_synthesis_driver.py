@@ -1,0 +1,398 @@
+"""docs/theory.md §10: the synthesis driver (two passes, fit, conservative coefficient) and pass 1's
+pool of helper processes (issue 18).
+
+The fit is checked on synthetic targets, F = C prod t_k^e_k exp(noise) with C, e_k and the noise
+written here, put in place of the exact model's target (the real refusals and terms are kept), so the
+expected exponents, r^2 = 1 - SSE/SST, the error percentiles of e = 100 (F_rule/F - 1), C_q = C
+exp(quantile_q(ln F - ln F_rule)) and eq 61's errors are evaluated here by numpy.linalg.lstsq and
+numpy.percentile on the same samples. The pool is checked against the serial evaluation bit for bit.
+Residuals are stored as float32 (package docstring: about 1e-7 absolute in ln F, 1e-5 % on an error);
+tolerances are stated per test. Sample counts are small (up to a few thousand).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from core.headon.system import FloeParams, PhysicalInputError
+from core.studies.synthesis import (
+    MAX_SAMPLES,
+    Range,
+    SynthesisCancelled,
+    evaluate_exact,
+    format_formula,
+    rule_value,
+    sample_blocks,
+    synthesize_rule,
+)
+from core.studies.synthesis import parallel as par
+from core.studies.synthesis import rule as rule_mod
+from tests.conftest import arctic
+
+TERMS4 = ("kappa", "sin_stem_angle", "displacement_buoyancy", "speed_m_s")
+#: friction up to 1.9 at beta 20-40 deg: G_mu1 = cos beta - mu sin beta <= 0 (friction lock, eq 13) on part of the samples
+RANGES = {"stem_angle_rad": Range(np.radians(20.0), np.radians(40.0)), "kappa": Range(0.1, 1.0),
+          "speed_m_s": Range(1.0, 5.0), "geosim_scale": Range(0.5, 2.0, log=True), "friction": Range(0.0, 1.9)}
+LAW_C = 2.5
+LAW_E = np.array([0.4, 0.7, 0.5, 1.1])
+
+
+def rigid_arctic(**kw):
+    return arctic(bending_modes=0, hull_stiffness_lambda=None, **kw)
+
+
+def law(terms, v, noise, exponents=LAW_E):
+    """Synthetic target F = C kappa^0.4 sin^0.7 beta (M rho_w g Awp)^0.5 v^1.1 exp(noise sin(7 v)) [N]."""
+    return LAW_C * np.exp(np.log(terms) @ exponents + noise * np.sin(7.0 * v))
+
+
+def synthetic_model(monkeypatch, noise=0.0, refuse=None, exponents=LAW_E):
+    """Replace pass 1's target by ``law`` (the real refusals and terms kept); ``refuse(index)`` marks extra
+    samples (global sample index) refused under the reason model:test."""
+    real = par.evaluate_blocks  # not rule_mod's name: a second call must not wrap the first
+
+    def fake(base, blocks, **kw):
+        pos = 0
+        for smp, ex in real(base, blocks, **kw):
+            m = ex.accepted.size
+            ok = ex.accepted.copy()
+            refusals = dict(ex.refusals)
+            if refuse is not None:
+                extra = refuse(np.arange(pos, pos + m)) & ok
+                ok &= ~extra
+                if extra.any():
+                    refusals["model:test"] = int(extra.sum())
+            f = np.where(ok, law(ex.terms, smp["speed_m_s"], noise, exponents), np.nan)
+            pos += m
+            yield smp, replace(ex, accepted=ok, target=f, terms=np.where(ok[:, None], ex.terms, np.nan),
+                               fmax_normal_n=f, refusals=refusals)
+
+    monkeypatch.setattr(rule_mod, "evaluate_blocks", fake)
+
+
+def reference(n, seed, sampling, noise, refuse=None, block=256):
+    """The same samples through evaluate_exact and ``law``: (accepted mask, ln t, ln F, eq 61 [N], in range, real batch)."""
+    parts = list(sample_blocks(RANGES, n, sampling=sampling, seed=seed, block=block))  # LHS is stratified per block
+    s = {k: np.concatenate([b[k] for b in parts]) for k in RANGES}
+    ex = evaluate_exact(rigid_arctic(), s, terms=TERMS4)
+    ok = ex.accepted.copy()
+    if refuse is not None:
+        ok &= ~refuse(np.arange(n))
+    lt = np.log(ex.terms[ok])
+    return ok, lt, np.log(law(ex.terms[ok], s["speed_m_s"][ok], noise)), ex.eq61_n[ok], ex.eq61_in_range[ok], ex
+
+
+def pct(e):
+    return np.percentile(e, [0, 5, 50, 95, 100])
+
+
+def as_list(ep):
+    return [ep.min, ep.p5, ep.p50, ep.p95, ep.max]
+
+
+# --- the fit ------------------------------------------------------------------------------------
+def test_fit_recovers_the_exponents_and_coefficient_of_an_exact_power_law(monkeypatch):
+    """Noise-free synthetic law, no refusals (friction 0-0.3): exponents (0.4, 0.7, 0.5, 1.1) to 1e-9,
+    C = 2.5 to 1e-9 relative, r^2 = 1 to 1e-9, every error percentile 0 to 1e-4 %, full rank, no warning."""
+    synthetic_model(monkeypatch)
+    rng = {**RANGES, "friction": Range(0.0, 0.3)}
+    res = synthesize_rule(rigid_arctic(), rng, terms=TERMS4, samples=700, seed=3, block=256)
+    assert np.allclose(res.exponents, LAW_E, rtol=0, atol=1e-9)
+    assert res.coefficient == pytest.approx(LAW_C, rel=1e-9)
+    assert res.r2 == pytest.approx(1.0, abs=1e-9)
+    assert np.allclose(as_list(res.error_percent), 0.0, atol=1e-4)
+    assert res.rank == 5 and res.warnings == () and res.refused == 0 and res.fitted == 700 and res.refusals == {}
+
+
+@pytest.mark.parametrize("sampling", ["sobol", "lhs"])
+def test_noisy_fit_with_refusals_equals_lstsq_percentiles_and_quantile_on_the_accepted_samples(monkeypatch, sampling):
+    """Synthetic law with noise 0.05 sin(7 v), friction-locked samples (real refusals) and the whole
+    first block refused (model:test; the fit then starts in block 2), 1100 samples in blocks of 256.
+    Against numpy on the accepted samples: exponents and ln C (lstsq on [1, ln t]) to 1e-9; r^2 =
+    1 - SSE/SST to 1e-6; percentiles of e = 100 (F_rule/F - 1) and of the conservative rule's error,
+    and eq 61's percentiles of 100 (F_61/F - 1), to 1e-4 %; C_q = C exp(quantile_0.8(ln F - ln F_rule))
+    to 1e-6 relative; the in-range share and the counts exactly; fitted + refused = samples."""
+    n, q, block = 1100, 0.8, 256
+    refuse = lambda i: i < block
+    synthetic_model(monkeypatch, noise=0.05, refuse=refuse)
+    res = synthesize_rule(rigid_arctic(), RANGES, terms=TERMS4, samples=n, seed=5, sampling=sampling, block=block,
+                          conservative_quantile=q)
+    ok, lt, y, f61, in61, real = reference(n, 5, sampling, 0.05, refuse, block)
+    x = np.column_stack([np.ones(ok.sum()), lt])
+    coef = np.linalg.lstsq(x, y, rcond=None)[0]
+    assert np.allclose(res.exponents, coef[1:], rtol=0, atol=1e-9)
+    assert np.log(res.coefficient) == pytest.approx(coef[0], abs=1e-9)
+    r = y - x @ coef
+    assert res.r2 == pytest.approx(1 - (r @ r) / np.sum((y - y.mean()) ** 2), abs=1e-6)
+    assert as_list(res.error_percent) == pytest.approx(list(pct(100 * np.expm1(-r))), abs=1e-4)
+    c_q = np.exp(coef[0] + np.quantile(r, q))
+    assert res.coefficient_conservative == pytest.approx(c_q, rel=1e-6)
+    rule_q = c_q * np.exp(lt @ coef[1:])
+    assert as_list(res.error_percent_conservative) == pytest.approx(list(pct(100 * (rule_q / np.exp(y) - 1))), abs=1e-4)
+    assert as_list(res.eq61.error_percent) == pytest.approx(list(pct(100 * (f61 / np.exp(y) - 1))), abs=1e-4)
+    assert res.eq61.in_validity_range_fraction == pytest.approx(in61.mean(), abs=1e-15)
+    assert set(real.refusals) == {"friction_lock"} and np.sum(~real.accepted[block:]) > 0
+    assert res.refusals == {"friction_lock": real.refusals["friction_lock"], "model:test": int(real.accepted[:block].sum())}
+    assert res.fitted == ok.sum() and res.refused == n - ok.sum() and res.samples == n
+    assert any(f"{n - ok.sum()} of {n} samples were refused" in w for w in res.warnings)
+    assert res.rank == 5 and res.conservative_quantile == q and res.sampling == sampling
+
+
+def test_conservative_coefficient_is_exceeded_by_the_rule_on_the_stated_share_of_fitted_samples(monkeypatch):
+    """q = 0.7 on a noisy synthetic law (2000 samples): C_q prod t^e >= F on at least q of the fitted
+    samples and below on at least 1 - q - 1/n (an order statistic of the residuals)."""
+    synthetic_model(monkeypatch, noise=0.1)
+    res = synthesize_rule(rigid_arctic(), RANGES, terms=TERMS4, samples=2000, seed=2, block=512, conservative_quantile=0.7)
+    _, lt, y, *_ = reference(2000, 2, "sobol", 0.1, block=512)
+    share = np.mean(rule_value(res.coefficient_conservative, res.exponents, np.exp(lt)) >= np.exp(y))
+    assert 0.7 - 1 / 2000 <= share <= 0.7 + 1 / 2000 + 1e-6
+
+
+def test_a_constant_target_has_no_r2_and_zero_exponents(monkeypatch):
+    """F = 2.5 N on every sample: SST = 0, so r^2 is NaN (undefined), the exponents 0 and C = 2.5 (1e-9)."""
+    synthetic_model(monkeypatch, exponents=np.zeros(4))
+    res = synthesize_rule(rigid_arctic(), RANGES, terms=TERMS4, samples=300, seed=1, block=128)
+    assert np.isnan(res.r2)
+    assert np.allclose(res.exponents, 0.0, atol=1e-9) and res.coefficient == pytest.approx(LAW_C, rel=1e-9)
+
+
+def test_collinear_terms_give_the_minimum_norm_exponents_and_a_warning():
+    """Only the geosim varies (keq fixed): ln kappa = a - 2 ln s and ln(M rho_w g Awp) = b + 5 ln s, so
+    the design [1, ln kappa, ln MgA] has rank 2 of 3; the minimum-norm exponents are proportional to
+    (-2, 5) (ratio to 1e-6, one block so the centring is the mean) and a warning names the rank."""
+    res = synthesize_rule(rigid_arctic(), {"geosim_scale": Range(0.5, 2.0, log=True)},
+                          terms=("kappa", "displacement_buoyancy"), samples=200, seed=1)
+    assert res.rank == 2
+    assert res.exponents[0] / res.exponents[1] == pytest.approx(-2.0 / 5.0, rel=1e-6)
+    assert any("collinear" in w and "rank 2 of 3" in w for w in res.warnings)
+
+
+def test_result_reports_its_inputs_the_formula_and_times():
+    """The validated ranges (floats, given as a tuple), target, terms, seed, sampling, distribution and q
+    are reported as given; the formula is format_formula of the fit; 0 < solve time <= total time."""
+    rng = {"speed_m_s": (1.0, 5.0), "kappa": Range(0.2, 0.9)}
+    res = synthesize_rule(rigid_arctic(), rng, terms=["speed_m_s", "kappa"], samples=64, seed=11, sampling="random",
+                          mass_distribution="uniform", conservative_quantile=0.6)
+    assert res.ranges == {"speed_m_s": Range(1.0, 5.0), "kappa": Range(0.2, 0.9)}
+    assert res.terms == ("speed_m_s", "kappa") and res.target == "fmax_normal_n" and res.seed == 11
+    assert res.sampling == "random" and res.mass_distribution == "uniform" and res.conservative_quantile == 0.6
+    assert res.formula == format_formula("fmax_normal_n", res.terms, res.coefficient, res.exponents)
+    assert isinstance(res.exponents, tuple) and len(res.exponents) == 2
+    assert 0.0 < res.solve_seconds <= res.total_seconds
+
+
+@pytest.mark.parametrize("target", ["fmax_vertical_n", "moment_peak_nm"])
+def test_eq61_is_compared_only_for_the_normal_force(target):
+    """Eq 61 predicts the normal force: for the vertical force and the moment no comparison is made."""
+    res = synthesize_rule(arctic(), {"speed_m_s": Range(1.0, 5.0)}, target=target, terms=("speed_m_s",), samples=16, seed=1)
+    assert res.eq61 is None
+    assert res.exponents[0] == pytest.approx(1.0, abs=1e-6)  # linear in v (eq 39)
+
+
+# --- refusals of the whole study ----------------------------------------------------------------
+def test_too_few_fitted_samples_are_refused_and_k_plus_2_are_fitted(monkeypatch):
+    """K = 4 terms need K + 2 = 6 fitted samples: 5 accepted (the rest refused by the synthetic model)
+    is refused naming ``ranges``; 6 accepted are fitted (noise-free law: exponents to 1e-6)."""
+    synthetic_model(monkeypatch, refuse=lambda i: i >= 5)
+    with pytest.raises(PhysicalInputError) as e:
+        synthesize_rule(rigid_arctic(), {**RANGES, "friction": Range(0.0, 0.3)}, terms=TERMS4, samples=40, seed=1)
+    assert e.value.field == "ranges"
+    synthetic_model(monkeypatch, refuse=lambda i: i >= 6)
+    res = synthesize_rule(rigid_arctic(), {**RANGES, "friction": Range(0.0, 0.3)}, terms=TERMS4, samples=40, seed=1)
+    assert res.fitted == 6 and np.allclose(res.exponents, LAW_E, atol=1e-6)
+
+
+def test_every_sample_friction_locked_is_refused_naming_ranges():
+    """Friction 3-4 at beta 20-40 deg: mu > cot 20 deg = 2.75, every case locked (eq 13), nothing to fit."""
+    with pytest.raises(PhysicalInputError) as e:
+        synthesize_rule(rigid_arctic(), {**RANGES, "friction": Range(3.0, 4.0)}, terms=TERMS4, samples=64)
+    assert e.value.field == "ranges" and "friction_lock" in str(e.value)
+
+
+@pytest.mark.parametrize("kw, field", [
+    (dict(terms=()), "terms"),
+    (dict(terms=("kappa", "kappa")), "terms"),
+    (dict(terms=("kappa", "beam_m")), "terms"),
+    (dict(target="fmax_x_n"), "target"),
+    (dict(samples=5), "samples"),  # K + 1 with K = 4
+    (dict(samples=MAX_SAMPLES + 1), "samples"),
+    (dict(conservative_quantile=0.0), "conservative_quantile"),
+    (dict(conservative_quantile=1.0), "conservative_quantile"),
+    (dict(mass_distribution="tabulated"), "ship.mass_distribution"),
+    (dict(workers=0, samples=8), "workers"),
+])
+def test_bad_study_inputs_are_refused_naming_the_field(kw, field):
+    args = dict(terms=TERMS4, samples=64)
+    args.update(kw)
+    with pytest.raises(PhysicalInputError) as e:
+        synthesize_rule(rigid_arctic(), RANGES, **args)
+    assert e.value.field == field
+
+
+def test_the_smallest_sample_count_k_plus_2_is_fitted():
+    """One term (speed), 3 samples: fitted (linear in v, eq 39: exponent 1 to 1e-6)."""
+    res = synthesize_rule(rigid_arctic(), {"speed_m_s": Range(1.0, 5.0)}, terms=("speed_m_s",), samples=3, seed=1)
+    assert res.fitted == 3 and res.exponents[0] == pytest.approx(1.0, abs=1e-6)
+
+
+# --- progress and cancel ------------------------------------------------------------------------
+def test_progress_is_0_95_over_pass_one_then_0_05_over_pass_two():
+    """4 blocks: pass 1 reports 0.95 (b + 1)/4, pass 2 0.95 + 0.05 (b + 1)/4, then 1 (1e-12)."""
+    seen = []
+    synthesize_rule(rigid_arctic(), RANGES, terms=TERMS4, samples=1000, block=256, progress=seen.append)
+    want = [0.95 * (b + 1) / 4 for b in range(4)] + [0.95 + 0.05 * (b + 1) / 4 for b in range(4)] + [1.0]
+    assert seen == pytest.approx(want, abs=1e-12)
+
+
+def test_cancel_in_pass_two_stops_before_the_next_block():
+    """cancel() is asked before each block of both passes: True on the 6th call (pass 2's 2nd block of 4)
+    raises SynthesisCancelled after 6 calls."""
+    calls = []
+
+    def cancel():
+        calls.append(1)
+        return len(calls) == 6
+
+    with pytest.raises(SynthesisCancelled):
+        synthesize_rule(rigid_arctic(), RANGES, terms=TERMS4, samples=1000, block=256, cancel=cancel)
+    assert len(calls) == 6
+
+
+# --- pass 1 shared with helper processes (core.studies.synthesis.parallel) ----------------------
+FLOE_BASE = rigid_arctic(floe=FloeParams(diameter_m=300.0, thickness_m=5.0))
+FLOE_RANGES = {"stem_angle_rad": Range(np.radians(20.0), np.radians(40.0)), "friction": Range(0.0, 2.5),
+               "floe.diameter_m": Range(1.0, 60.0), "speed_m_s": Range(1.0, 5.0)}
+FLOE_KW = dict(terms=("kappa", "speed_m_s", "floe_mass_factor"))
+FIELDS = ("accepted", "target", "terms", "fmax_normal_n", "eq61_n", "eq61_in_range")
+
+
+def blocks(n=230, block=37, seed=3):
+    return list(sample_blocks(FLOE_RANGES, n, sampling="random", seed=seed, block=block))
+
+
+def assert_same(got, want):
+    """Same blocks in the same order: samples, accepted masks, validity flags and refusal counts equal;
+    the solved values to 1e-13 relative. Not bit for bit: the batch solver's grid length and its
+    direct-or-recurrence choice depend on the batch's cases, so a case solved in a piece of a block can
+    differ from the whole block's value in the last bits (found: up to 6e-16)."""
+    assert len(got) == len(want)
+    for (gs, ge), (ws, we) in zip(got, want):
+        assert all(np.array_equal(gs[k], ws[k]) for k in ws)
+        assert np.array_equal(ge.accepted, we.accepted) and np.array_equal(ge.eq61_in_range, we.eq61_in_range)
+        for f in ("target", "terms", "fmax_normal_n", "eq61_n"):
+            assert np.allclose(getattr(ge, f), getattr(we, f), rtol=1e-13, atol=0, equal_nan=True), f
+            assert getattr(ge, f).shape == getattr(we, f).shape
+        assert ge.refusals == we.refusals
+
+
+def test_pieces_are_consecutive_slices_of_at_most_the_given_count():
+    """10 samples in 4 parts: ceil(10/4) = 3 per piece, so 3, 3, 3, 1; 2 samples: 2 pieces of 1; in order."""
+    smp = {"a": np.arange(10.0), "b": np.arange(10.0) * 2}
+    got = par._pieces(smp, 4)
+    assert [p["a"].tolist() for p in got] == [[0, 1, 2], [3, 4, 5], [6, 7, 8], [9]]
+    assert np.array_equal(np.concatenate([p["b"] for p in got]), smp["b"])
+    assert [p["a"].tolist() for p in par._pieces({"a": np.arange(2.0)}, 4)] == [[0], [1]]
+
+
+def test_joined_pieces_equal_the_whole_block():
+    """evaluate_exact on 4 pieces, joined: the whole block's arrays (values to 1e-13, see assert_same), refusals summed."""
+    smp = blocks(n=60, block=60)[0]
+    whole = evaluate_exact(FLOE_BASE, smp, **FLOE_KW)
+    assert whole.refusals.get("friction_lock", 0) > 0 and whole.refusals.get("floe_not_plate", 0) > 0
+    joined = par._join([evaluate_exact(FLOE_BASE, p, **FLOE_KW) for p in par._pieces(smp, 4)])
+    assert_same([(smp, joined)], [(smp, whole)])
+    one = evaluate_exact(FLOE_BASE, smp, **FLOE_KW)
+    assert par._join([one]) is one
+
+
+def test_two_processes_give_the_serial_blocks_in_order():
+    """7 blocks (the last short) with friction-lock and non-plate refusals: workers = 2 (fork) yields the
+    same samples, masks and counts as workers = 1, block by block in order, values to 1e-13 (assert_same)."""
+    bl = blocks()
+    serial = list(par.evaluate_blocks(FLOE_BASE, iter(bl), workers=1, **FLOE_KW))
+    pooled = list(par.evaluate_blocks(FLOE_BASE, iter(bl), workers=2, **FLOE_KW))
+    assert_same(pooled, serial)
+    assert len(serial) == 7 and len(serial[-1][0]["speed_m_s"]) == 230 - 6 * 37
+
+
+DRIVER_PID = os.getpid()
+
+
+def evaluate_dying_in_helpers(base, smp, **kw):
+    """evaluate_exact in the driver; a helper process exits at once (as if killed)."""
+    if os.getpid() != DRIVER_PID:
+        os._exit(3)
+    return evaluate_exact(base, smp, **kw)
+
+
+def evaluate_slowly_in_helpers(base, smp, **kw):
+    """evaluate_exact, 0.4 s late in a helper process (the driver runs ahead meanwhile)."""
+    if os.getpid() != DRIVER_PID:
+        time.sleep(0.4)
+    return evaluate_exact(base, smp, **kw)
+
+
+def test_a_lost_helper_is_recovered_by_the_driver_with_a_warning(monkeypatch):
+    """Helpers that die: HelperLostWarning once, and the driver evaluates their pieces: every block equal to
+    the serial one (assert_same)."""
+    monkeypatch.setattr(par, "start_method", lambda: "fork")
+    bl = blocks()
+    serial = list(par.evaluate_blocks(FLOE_BASE, iter(bl), workers=1, **FLOE_KW))
+    monkeypatch.setattr(par, "evaluate_exact", evaluate_dying_in_helpers)
+    with pytest.warns(par.HelperLostWarning) as rec:
+        pooled = list(par.evaluate_blocks(FLOE_BASE, iter(bl), workers=2, **FLOE_KW))
+    assert len([w for w in rec if issubclass(w.category, par.HelperLostWarning)]) == 1
+    assert_same(pooled, serial)
+
+
+def test_the_driver_holds_at_most_workers_plus_2_blocks_while_a_helper_is_slow(monkeypatch):
+    """A helper that takes 0.4 s per piece: the driver evaluates pieces itself meanwhile and draws blocks
+    ahead, but never more than W + 2 = 4 beyond those handed out; it reaches 4. Results equal serial."""
+    monkeypatch.setattr(par, "start_method", lambda: "fork")
+    bl = blocks(n=8 * 12, block=12)
+    serial = list(par.evaluate_blocks(FLOE_BASE, iter(bl), workers=1, **FLOE_KW))
+    drawn = []
+
+    def source():
+        for b in bl:
+            drawn.append(1)
+            yield b
+
+    monkeypatch.setattr(par, "evaluate_exact", evaluate_slowly_in_helpers)
+    ahead, got = [], []
+    for item in par.evaluate_blocks(FLOE_BASE, source(), workers=2, **FLOE_KW):
+        got.append(item)
+        ahead.append(len(drawn) - (len(got) - 1))
+    assert max(ahead) == 4
+    assert_same(got, serial)
+
+
+def test_start_method_is_fork_only_without_other_threads(monkeypatch):
+    """fork when the OS has it and one Python thread runs; another thread or no fork: spawn."""
+    import multiprocessing
+    import threading
+
+    monkeypatch.setattr(multiprocessing, "get_all_start_methods", lambda: ["fork", "spawn"])
+    monkeypatch.setattr(threading, "active_count", lambda: 1)
+    assert par.start_method() == "fork"
+    monkeypatch.setattr(threading, "active_count", lambda: 2)
+    assert par.start_method() == "spawn"
+    monkeypatch.setattr(threading, "active_count", lambda: 1)
+    monkeypatch.setattr(multiprocessing, "get_all_start_methods", lambda: ["spawn"])
+    assert par.start_method() == "spawn"
+
+
+def test_usable_cores_is_the_affinity_mask_else_the_cpu_count(monkeypatch):
+    """len(sched_getaffinity(0)); without the API os.cpu_count(), at least 1 (None counts as 1)."""
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1, 2}, raising=False)
+    assert par.usable_cores() == 3
+    monkeypatch.delattr(os, "sched_getaffinity")
+    monkeypatch.setattr(os, "cpu_count", lambda: 6)
+    assert par.usable_cores() == 6
+    monkeypatch.setattr(os, "cpu_count", lambda: None)
+    assert par.usable_cores() == 1
