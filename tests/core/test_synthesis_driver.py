@@ -24,6 +24,7 @@ from core.studies.synthesis import (
     MAX_SAMPLES,
     Range,
     SynthesisCancelled,
+    draw_samples,
     evaluate_exact,
     format_formula,
     rule_value,
@@ -36,7 +37,8 @@ from tests.conftest import arctic
 
 TERMS4 = ("kappa", "sin_stem_angle", "displacement_buoyancy", "speed_m_s")
 #: friction up to 1.9 at beta 20-40 deg: G_mu1 = cos beta - mu sin beta <= 0 (friction lock, eq 13) on part of the samples
-RANGES = {"stem_angle_rad": Range(np.radians(20.0), np.radians(40.0)), "kappa": Range(0.1, 1.0),
+#: kappa 0.05-1.2 reaches outside eq 61's stated 0.1-1, so only part of the samples is in its range
+RANGES = {"stem_angle_rad": Range(np.radians(20.0), np.radians(40.0)), "kappa": Range(0.05, 1.2),
           "speed_m_s": Range(1.0, 5.0), "geosim_scale": Range(0.5, 2.0, log=True), "friction": Range(0.0, 1.9)}
 LAW_C = 2.5
 LAW_E = np.array([0.4, 0.7, 0.5, 1.1])
@@ -51,9 +53,9 @@ def law(terms, v, noise, exponents=LAW_E):
     return LAW_C * np.exp(np.log(terms) @ exponents + noise * np.sin(7.0 * v))
 
 
-def synthetic_model(monkeypatch, noise=0.0, refuse=None, exponents=LAW_E):
+def synthetic_model(monkeypatch, noise=0.0, refuse=None, exponents=LAW_E, delay_s=0.0):
     """Replace pass 1's target by ``law`` (the real refusals and terms kept); ``refuse(index)`` marks extra
-    samples (global sample index) refused under the reason model:test."""
+    samples (global sample index) refused under the reason model:test; each block takes ``delay_s`` more."""
     real = par.evaluate_blocks  # not rule_mod's name: a second call must not wrap the first
 
     def fake(base, blocks, **kw):
@@ -69,6 +71,7 @@ def synthetic_model(monkeypatch, noise=0.0, refuse=None, exponents=LAW_E):
                     refusals["model:test"] = int(extra.sum())
             f = np.where(ok, law(ex.terms, smp["speed_m_s"], noise, exponents), np.nan)
             pos += m
+            time.sleep(delay_s)
             yield smp, replace(ex, accepted=ok, target=f, terms=np.where(ok[:, None], ex.terms, np.nan),
                                fmax_normal_n=f, refusals=refusals)
 
@@ -136,6 +139,7 @@ def test_noisy_fit_with_refusals_equals_lstsq_percentiles_and_quantile_on_the_ac
     assert as_list(res.error_percent_conservative) == pytest.approx(list(pct(100 * (rule_q / np.exp(y) - 1))), abs=1e-4)
     assert as_list(res.eq61.error_percent) == pytest.approx(list(pct(100 * (f61 / np.exp(y) - 1))), abs=1e-4)
     assert res.eq61.in_validity_range_fraction == pytest.approx(in61.mean(), abs=1e-15)
+    assert 0.5 < in61.mean() < 0.95
     assert set(real.refusals) == {"friction_lock"} and np.sum(~real.accepted[block:]) > 0
     assert res.refusals == {"friction_lock": real.refusals["friction_lock"], "model:test": int(real.accepted[:block].sum())}
     assert res.fitted == ok.sum() and res.refused == n - ok.sum() and res.samples == n
@@ -192,6 +196,102 @@ def test_eq61_is_compared_only_for_the_normal_force(target):
     res = synthesize_rule(arctic(), {"speed_m_s": Range(1.0, 5.0)}, target=target, terms=("speed_m_s",), samples=16, seed=1)
     assert res.eq61 is None
     assert res.exponents[0] == pytest.approx(1.0, abs=1e-6)  # linear in v (eq 39)
+
+
+def test_solve_time_is_the_wait_on_pass_one_summed_over_blocks(monkeypatch):
+    """A synthetic model that takes 0.03 s per block, 4 blocks: solve_seconds >= 4 x 0.03 s and below the
+    total time (pass 2 and the fit come on top)."""
+    synthetic_model(monkeypatch, delay_s=0.03)
+    res = synthesize_rule(rigid_arctic(), RANGES, terms=TERMS4, samples=1000, seed=1, block=256)
+    assert 0.12 <= res.solve_seconds < res.total_seconds
+
+
+def test_a_constant_term_is_refused_before_the_exact_model_is_called(monkeypatch):
+    """No geosim and no mass range: M rho_w g Awp is constant; refused (field "terms") on the first block,
+    before any case is solved (evaluate_exact not called)."""
+    calls = []
+    monkeypatch.setattr(par, "evaluate_exact", lambda *a, **k: calls.append(1))
+    rng = {k: v for k, v in RANGES.items() if k != "geosim_scale"}
+    with pytest.raises(PhysicalInputError) as e:
+        synthesize_rule(rigid_arctic(), rng, terms=TERMS4, samples=2000, block=256)
+    assert e.value.field == "terms" and "displacement_buoyancy" in str(e.value)
+    assert calls == []
+
+
+def test_a_term_with_non_positive_samples_is_counted_not_refused_as_constant():
+    """Speed -1..4 m/s as a term: v <= 0 has no logarithm (counted non_positive, package docstring),
+    the term still varies over the others and is fitted (linear in v, eq 39: exponent 1 to 1e-6)."""
+    res = synthesize_rule(rigid_arctic(), {"speed_m_s": Range(-1.0, 4.0)}, terms=("speed_m_s",), samples=200, seed=1,
+                          sampling="random")
+    s = draw_samples({"speed_m_s": Range(-1.0, 4.0)}, 200, sampling="random", seed=1)
+    assert res.refusals == {"non_positive": int(np.sum(s["speed_m_s"] <= 0))} and res.refused > 0
+    assert res.exponents[0] == pytest.approx(1.0, abs=1e-6)
+
+
+def pure_synthetic_model(monkeypatch, constant_term=None):
+    """Pass 1 without any solve: every sample accepted, F = ``law`` of the sampled terms (noise-free); with
+    ``constant_term`` = j, the model gives that term the value 0.5 on every accepted case."""
+
+    def fake(base, blocks, *, terms, **kw):
+        from core.studies.synthesis.exact import ExactBatch, term_values
+
+        for smp in blocks:
+            t = term_values(rule_mod.case_batch(base, smp), terms)
+            if constant_term is not None:
+                t[:, constant_term] = 0.5
+            f = law(t, smp["speed_m_s"], 0.0)
+            m = f.size
+            yield smp, ExactBatch(np.ones(m, bool), f, t, f, f, np.ones(m, bool), {})
+
+    monkeypatch.setattr(rule_mod, "evaluate_blocks", fake)
+
+
+def test_defaults_are_100000_sobol_samples_seed_1_and_the_95_percent_coefficient(monkeypatch):
+    """synthesize_rule(base, ranges) without options: 10^5 Sobol samples (seed 1), eq 61's four terms, the
+    normal force, the consistent distribution, q = 0.95 (on a solver-free synthetic law: exponents to 1e-9)."""
+    pure_synthetic_model(monkeypatch)
+    res = synthesize_rule(rigid_arctic(), {k: v for k, v in RANGES.items() if k != "friction"})
+    assert (res.samples, res.seed, res.sampling, res.terms) == (100_000, 1, "sobol", TERMS4)
+    assert (res.target, res.mass_distribution, res.conservative_quantile) == ("fmax_normal_n", "consistent", 0.95)
+    assert res.fitted == 100_000 and np.allclose(res.exponents, LAW_E, atol=1e-9)
+
+
+def test_a_term_constant_over_the_fitted_samples_is_refused_after_pass_one(monkeypatch):
+    """A model that gives sin beta = 0.5 on every accepted case while the samples' beta varies (so the
+    first block's check passes): the spread over the fitted samples refuses sin_stem_angle (field terms)."""
+    pure_synthetic_model(monkeypatch, constant_term=1)
+    with pytest.raises(PhysicalInputError) as e:
+        synthesize_rule(rigid_arctic(), RANGES, terms=TERMS4, samples=600, block=256)
+    assert e.value.field == "terms" and "'sin_stem_angle'" in str(e.value)
+
+
+def test_a_term_with_small_values_varies_and_is_fitted():
+    """v = 1e-12..1e-11 m/s: ln v spans ln 10, far above the spread threshold, so the speed is fitted
+    (F linear in v, eq 39: exponent 1 to 1e-6) though every value is tiny."""
+    res = synthesize_rule(rigid_arctic(), {"speed_m_s": Range(1e-12, 1e-11)}, terms=("speed_m_s",), samples=64, seed=1)
+    assert res.fitted == 64 and res.exponents[0] == pytest.approx(1.0, abs=1e-6)
+
+
+def test_tabulated_distribution_reaches_the_exact_model():
+    """One mode, a tabulated mass and breadth (the mode shapes depend on them): the rule equals lstsq on
+    evaluate_exact with the same table (1e-9), and differs from the consistent distribution's (> 1e-6)."""
+    from tests.core.test_synthesis_exact import TABLE
+
+    rng = {"kappa": Range(0.1, 1.0), "speed_m_s": Range(1.0, 5.0)}
+    kw = dict(terms=("kappa", "speed_m_s"), samples=128, seed=2)
+    res = synthesize_rule(arctic(), rng, mass_distribution="tabulated", table=TABLE, **kw)
+    cons = synthesize_rule(arctic(), rng, mass_distribution="consistent", **kw)
+    s = draw_samples(rng, 128, seed=2)
+    ex = evaluate_exact(arctic(), s, terms=("kappa", "speed_m_s"), mass_distribution="tabulated", table=TABLE)
+    coef = np.linalg.lstsq(np.column_stack([np.ones(128), np.log(ex.terms)]), np.log(ex.target), rcond=None)[0]
+    assert np.allclose(res.exponents, coef[1:], rtol=0, atol=1e-9)
+    assert abs(res.exponents[0] - cons.exponents[0]) > 1e-6
+
+
+def test_the_largest_sample_count_is_accepted():
+    """samples = MAX_SAMPLES = 10^7 passes the checks (refused only above); cancelled before the first block."""
+    with pytest.raises(SynthesisCancelled, match="rule synthesis cancelled"):
+        synthesize_rule(rigid_arctic(), RANGES, terms=TERMS4, samples=MAX_SAMPLES, cancel=lambda: True)
 
 
 # --- refusals of the whole study ----------------------------------------------------------------
@@ -258,7 +358,7 @@ def test_cancel_in_pass_two_stops_before_the_next_block():
         calls.append(1)
         return len(calls) == 6
 
-    with pytest.raises(SynthesisCancelled):
+    with pytest.raises(SynthesisCancelled, match="rule synthesis cancelled"):
         synthesize_rule(rigid_arctic(), RANGES, terms=TERMS4, samples=1000, block=256, cancel=cancel)
     assert len(calls) == 6
 

@@ -190,21 +190,72 @@ def test_a_solved_non_positive_target_is_counted_non_positive():
     assert np.all(np.isnan(ex.target)) and np.all(np.isnan(ex.fmax_normal_n))
 
 
+def test_refusal_bounds_at_exact_ties():
+    """The prescreen's bounds at float ties, as the solver's own checks: G_mu1 = cos 30 - cot(30) sin 30 = 0
+    exactly is friction_lock (G_mu1 <= 0, eq 13); kappa = 100 = MAX_KAPPA exactly is accepted (> MAX
+    refused); D = 2 H (10 m, 5 m) is a plate; G_i = 5 G_mu1 - 4 (H/D) G_mu2 = 0 exactly (ice_sign -1,
+    mu found by a float search) is floe_edge_factor (G_i <= 0, eq 35); R_A2 = sqrt(1.8), c = 2.5 (R^2 - 1)
+    = 2 exactly, is inside the P2 family (c > 2 refused). Exact counts."""
+    beta = np.radians(30.0)
+    mu_lock = np.cos(beta) / np.sin(beta)
+    assert g_mu(beta, mu_lock)[0] == 0.0
+    ex = evaluate_exact(rigid_arctic(), {"friction": np.array([mu_lock, 0.1]), "kappa": np.array([100.0, MAX_KAPPA])},
+                        terms=("kappa",))
+    assert ex.refusals == {"friction_lock": 1} and ex.accepted.tolist() == [False, True]
+    mu_edge = 0.7868825707305726
+    g1, g2 = g_mu(beta, mu_edge)
+    assert 5.0 * g1 + (-1.0) * 4.0 * (5.0 / 10.0) * g2 == 0.0 and g1 > 0
+    floe = rigid_arctic(floe=FloeParams(diameter_m=10.0, thickness_m=5.0, ice_sign=-1.0))
+    ex = evaluate_exact(floe, {"friction": np.array([mu_edge, 0.1])}, terms=("kappa",))
+    assert ex.refusals == {"floe_edge_factor": 1} and ex.accepted.tolist() == [False, True]
+    r = np.sqrt(1.8)
+    assert 2.5 * (r**2 - 1.0) == 2.0
+    ex = evaluate_exact(arctic(), {"waterplane_gyradius": np.array([r, 1.0])}, terms=("kappa",))
+    assert ex.refusals == {} and ex.accepted.all()
+
+
+@pytest.mark.filterwarnings("ignore:invalid value encountered")  # eq 61 of kappa < 0 is NaN (not used)
+def test_non_positive_terms_and_targets_are_summed_under_one_reason():
+    """kappa -0.2 (term <= 0), v = 0 as a term (no logarithm), v = -1 with v not a term (the solver gives
+    Fmax = 0): all three are non_positive, counted together; the fourth case is accepted."""
+    smp = {"kappa": np.array([-0.2, 0.3, 0.3, 0.4]), "speed_m_s": np.array([1.0, 0.0, 1.0, 2.0])}
+    ex = evaluate_exact(rigid_arctic(), smp, terms=("kappa", "speed_m_s"))
+    assert ex.refusals == {"non_positive": 2} and ex.accepted.tolist() == [False, False, True, True]
+    smp = {"kappa": np.array([-0.2, 0.3, 0.4]), "speed_m_s": np.array([1.0, -1.0, 2.0])}
+    ex = evaluate_exact(rigid_arctic(), smp, terms=("kappa",))
+    assert ex.refusals == {"non_positive": 2} and ex.accepted.tolist() == [False, False, True]
+
+
+def test_a_tiny_positive_force_is_accepted():
+    """v = 1e-9 m/s: F is linear in v (eq 39), about 1.4e-2 N, below 1 N but > 0: accepted, and equal to
+    1e-9 times the force at 1 m/s (1e-9 relative)."""
+    ex = evaluate_exact(rigid_arctic(), {"speed_m_s": np.array([1e-9, 1.0])}, terms=("kappa",))
+    assert ex.accepted.all() and ex.refusals == {}
+    assert ex.target[0] == pytest.approx(1e-9 * ex.target[1], rel=1e-9) and ex.target[0] < 1.0
+
+
 # --- refusals found by the solver: bisection ---------------------------------------------------
-def test_bisection_isolates_exactly_the_cases_the_solver_refuses():
+TABLE = (np.linspace(0.0, 1.0, 11), 3.0e5 * (1.0 + 0.6 * np.sin(np.pi * np.linspace(0.0, 1.0, 11))),
+         20.0 + 8.0 * np.linspace(0.0, 1.0, 11) * (1 - np.linspace(0.0, 1.0, 11)))
+
+
+@pytest.mark.parametrize("modes, dist, table", [(0, "consistent", None), (1, "consistent", None), (1, "tabulated", TABLE)])
+def test_bisection_isolates_exactly_the_cases_the_solver_refuses(modes, dist, table):
     """dz (heave added mass) -3..1 on 37 random cases of ARCTIC on floes of 40-120 m: 1 + dz <= 0 makes the
     oscillator non-physical (build_system refuses the whole batch, field "ship"). Bisection counts
-    exactly those cases as model:ship, and the others equal the batch solver on them alone (1e-12)."""
-    base = rigid_arctic(floe=FloeParams(diameter_m=80.0, thickness_m=2.0))
+    exactly those cases as model:ship, and the others equal the batch solver on them alone, with the
+    same distribution (rigid; one mode, consistent or tabulated: the mode shapes depend on it) (1e-12)."""
+    base = arctic(bending_modes=modes, hull_stiffness_lambda=25.0 if modes else None,
+                  floe=FloeParams(diameter_m=80.0, thickness_m=2.0))
     rng = {"added_mass_heave": Range(-3.0, 1.0), "floe.diameter_m": Range(40.0, 120.0), "speed_m_s": Range(1.0, 4.0)}
     s = draw_samples(rng, 37, sampling="random", seed=7)
-    ex = evaluate_exact(base, s, terms=("kappa", "speed_m_s", "floe_mass_factor"))
+    ex = evaluate_exact(base, s, terms=("kappa", "speed_m_s", "floe_mass_factor"), mass_distribution=dist, table=table)
     bad = s["added_mass_heave"] <= -1.0
     assert 0 < bad.sum() < 37
     assert ex.refusals == {"model:ship": int(bad.sum())}
     assert np.array_equal(ex.accepted, ~bad)
     good = {k: v[~bad] for k, v in s.items()}
-    want = fmax_batch(case_batch(base, good), mass_distribution="consistent")[2].fmax_n
+    want = fmax_batch(case_batch(base, good), mass_distribution=dist, table=table)[2].fmax_n
     assert np.allclose(ex.target[~bad], want, rtol=1e-12, atol=0)
     assert np.allclose(ex.fmax_normal_n[~bad], want, rtol=1e-12, atol=0)
     assert np.allclose(ex.terms[~bad, 1], good["speed_m_s"], rtol=1e-12)
@@ -258,9 +309,7 @@ def test_moment_target_with_uniform_or_tabulated_distribution_equals_the_single_
     """The moment target under the uniform distribution and under a table (mass and breadth not normalised:
     the shapes are m / integral m and b / integral b) equals solve_headon's envelope peak |M| with the same
     distribution (1e-3) for two geosims."""
-    x = np.linspace(0.0, 1.0, 11)
-    table = (x, 3.0e5 * (1.0 + 0.6 * np.sin(np.pi * x)), 20.0 + 8.0 * x * (1 - x))
-    kw = dict(mass_distribution=dist, table=table if dist == "tabulated" else None)
+    kw = dict(mass_distribution=dist, table=TABLE if dist == "tabulated" else None)
     smp = {"geosim_scale": np.array([0.8, 1.3]), "kappa": np.array([0.3, 0.3])}
     ex = evaluate_exact(arctic(), smp, target="moment_peak_nm", **kw)
     for i, s in enumerate(smp["geosim_scale"]):
