@@ -165,6 +165,17 @@ def test_a_constant_target_has_no_r2_and_zero_exponents(monkeypatch):
     assert np.allclose(res.exponents, 0.0, atol=1e-9) and res.coefficient == pytest.approx(LAW_C, rel=1e-9)
 
 
+def test_a_target_with_little_spread_still_has_its_r2(monkeypatch):
+    """F = 2.5 kappa^0.01 (noise-free) on 200 samples: SST = sum (ln F - mean)^2 is about 200 x 1e-4 x
+    var(ln kappa), well below 1, yet defined: r^2 = 1 to 1e-6, the kappa exponent 0.01 to 1e-9."""
+    synthetic_model(monkeypatch, exponents=np.array([0.01, 0.0, 0.0, 0.0]))
+    res = synthesize_rule(rigid_arctic(), {**RANGES, "friction": Range(0.0, 0.3)}, terms=TERMS4, samples=200, seed=1)
+    ok, lt, *_ = reference(200, 1, "sobol", 0.0, block=2**16)
+    assert np.sum((0.01 * lt[:, 0] - 0.01 * lt[:, 0].mean()) ** 2) < 0.1
+    assert res.r2 == pytest.approx(1.0, abs=1e-6)
+    assert res.exponents[0] == pytest.approx(0.01, abs=1e-9)
+
+
 def test_collinear_terms_give_the_minimum_norm_exponents_and_a_warning():
     """Only the geosim varies (keq fixed): ln kappa = a - 2 ln s and ln(M rho_w g Awp) = b + 5 ln s, so
     the design [1, ln kappa, ln MgA] has rank 2 of 3; the minimum-norm exponents are proportional to
@@ -173,13 +184,15 @@ def test_collinear_terms_give_the_minimum_norm_exponents_and_a_warning():
                           terms=("kappa", "displacement_buoyancy"), samples=200, seed=1)
     assert res.rank == 2
     assert res.exponents[0] / res.exponents[1] == pytest.approx(-2.0 / 5.0, rel=1e-6)
-    assert any("collinear" in w and "rank 2 of 3" in w for w in res.warnings)
+    assert any(w.startswith("the terms are collinear over these ranges (rank 2 of 3)")
+               and w.endswith("minimum-norm solution and not unique") for w in res.warnings)
 
 
 def test_result_reports_its_inputs_the_formula_and_times():
     """The validated ranges (floats, given as a tuple), target, terms, seed, sampling, distribution and q
     are reported as given; the formula is format_formula of the fit; 0 < solve time <= total time."""
     rng = {"speed_m_s": (1.0, 5.0), "kappa": Range(0.2, 0.9)}
+    t0 = time.perf_counter()
     res = synthesize_rule(rigid_arctic(), rng, terms=["speed_m_s", "kappa"], samples=64, seed=11, sampling="random",
                           mass_distribution="uniform", conservative_quantile=0.6)
     assert res.ranges == {"speed_m_s": Range(1.0, 5.0), "kappa": Range(0.2, 0.9)}
@@ -187,15 +200,17 @@ def test_result_reports_its_inputs_the_formula_and_times():
     assert res.sampling == "random" and res.mass_distribution == "uniform" and res.conservative_quantile == 0.6
     assert res.formula == format_formula("fmax_normal_n", res.terms, res.coefficient, res.exponents)
     assert isinstance(res.exponents, tuple) and len(res.exponents) == 2
-    assert 0.0 < res.solve_seconds <= res.total_seconds
+    assert 0.0 < res.solve_seconds <= res.total_seconds <= time.perf_counter() - t0
 
 
-@pytest.mark.parametrize("target", ["fmax_vertical_n", "moment_peak_nm"])
-def test_eq61_is_compared_only_for_the_normal_force(target):
+@pytest.mark.parametrize("target, unit", [("fmax_vertical_n", "F [N] = "), ("moment_peak_nm", "M [N m] = ")])
+def test_eq61_is_compared_only_for_the_normal_force(target, unit):
     """Eq 61 predicts the normal force: for the vertical force and the moment no comparison is made."""
     res = synthesize_rule(arctic(), {"speed_m_s": Range(1.0, 5.0)}, target=target, terms=("speed_m_s",), samples=16, seed=1)
     assert res.eq61 is None
     assert res.exponents[0] == pytest.approx(1.0, abs=1e-6)  # linear in v (eq 39)
+    assert res.formula == format_formula(target, ("speed_m_s",), res.coefficient, res.exponents)
+    assert res.formula.startswith(unit)
 
 
 def test_solve_time_is_the_wait_on_pass_one_summed_over_blocks(monkeypatch):
@@ -290,7 +305,7 @@ def test_tabulated_distribution_reaches_the_exact_model():
 
 def test_the_largest_sample_count_is_accepted():
     """samples = MAX_SAMPLES = 10^7 passes the checks (refused only above); cancelled before the first block."""
-    with pytest.raises(SynthesisCancelled, match="rule synthesis cancelled"):
+    with pytest.raises(SynthesisCancelled, match="^rule synthesis cancelled$"):
         synthesize_rule(rigid_arctic(), RANGES, terms=TERMS4, samples=MAX_SAMPLES, cancel=lambda: True)
 
 
@@ -358,7 +373,7 @@ def test_cancel_in_pass_two_stops_before_the_next_block():
         calls.append(1)
         return len(calls) == 6
 
-    with pytest.raises(SynthesisCancelled, match="rule synthesis cancelled"):
+    with pytest.raises(SynthesisCancelled, match="^rule synthesis cancelled$"):
         synthesize_rule(rigid_arctic(), RANGES, terms=TERMS4, samples=1000, block=256, cancel=cancel)
     assert len(calls) == 6
 
@@ -420,19 +435,20 @@ def test_two_processes_give_the_serial_blocks_in_order():
     assert len(serial) == 7 and len(serial[-1][0]["speed_m_s"]) == 230 - 6 * 37
 
 
-DRIVER_PID = os.getpid()
+#: the test process' pid, set by each test before the pool forks (not at import: a test runner may fork after it)
+DRIVER_PID = {"pid": os.getpid()}
 
 
 def evaluate_dying_in_helpers(base, smp, **kw):
     """evaluate_exact in the driver; a helper process exits at once (as if killed)."""
-    if os.getpid() != DRIVER_PID:
+    if os.getpid() != DRIVER_PID["pid"]:
         os._exit(3)
     return evaluate_exact(base, smp, **kw)
 
 
 def evaluate_slowly_in_helpers(base, smp, **kw):
     """evaluate_exact, 0.4 s late in a helper process (the driver runs ahead meanwhile)."""
-    if os.getpid() != DRIVER_PID:
+    if os.getpid() != DRIVER_PID["pid"]:
         time.sleep(0.4)
     return evaluate_exact(base, smp, **kw)
 
@@ -443,6 +459,7 @@ def test_a_lost_helper_is_recovered_by_the_driver_with_a_warning(monkeypatch):
     monkeypatch.setattr(par, "start_method", lambda: "fork")
     bl = blocks()
     serial = list(par.evaluate_blocks(FLOE_BASE, iter(bl), workers=1, **FLOE_KW))
+    monkeypatch.setitem(DRIVER_PID, "pid", os.getpid())
     monkeypatch.setattr(par, "evaluate_exact", evaluate_dying_in_helpers)
     with pytest.warns(par.HelperLostWarning) as rec:
         pooled = list(par.evaluate_blocks(FLOE_BASE, iter(bl), workers=2, **FLOE_KW))
@@ -463,6 +480,7 @@ def test_the_driver_holds_at_most_workers_plus_2_blocks_while_a_helper_is_slow(m
             drawn.append(1)
             yield b
 
+    monkeypatch.setitem(DRIVER_PID, "pid", os.getpid())
     monkeypatch.setattr(par, "evaluate_exact", evaluate_slowly_in_helpers)
     ahead, got = [], []
     for item in par.evaluate_blocks(FLOE_BASE, source(), workers=2, **FLOE_KW):
@@ -496,3 +514,18 @@ def test_usable_cores_is_the_affinity_mask_else_the_cpu_count(monkeypatch):
     assert par.usable_cores() == 6
     monkeypatch.setattr(os, "cpu_count", lambda: None)
     assert par.usable_cores() == 1
+
+
+def test_workers_2_hands_pass_one_to_a_helper_process(monkeypatch):
+    """synthesize_rule(workers=2) at 2^17 samples' floor lowered to 1: pieces go to a helper process (here one
+    that dies: HelperLostWarning proves it was used) and the rule equals the serial one (1e-12)."""
+    kw = dict(terms=TERMS4, samples=1024, seed=4, block=256)
+    serial = synthesize_rule(rigid_arctic(), RANGES, workers=1, **kw)
+    monkeypatch.setattr(par, "PARALLEL_MIN_SAMPLES", 1)
+    monkeypatch.setattr(par, "start_method", lambda: "fork")
+    monkeypatch.setitem(DRIVER_PID, "pid", os.getpid())
+    monkeypatch.setattr(par, "evaluate_exact", evaluate_dying_in_helpers)
+    with pytest.warns(par.HelperLostWarning):
+        pooled = synthesize_rule(rigid_arctic(), RANGES, workers=2, **kw)
+    assert np.allclose(pooled.exponents, serial.exponents, rtol=0, atol=1e-12)
+    assert pooled.coefficient == pytest.approx(serial.coefficient, rel=1e-12) and pooled.refusals == serial.refusals
