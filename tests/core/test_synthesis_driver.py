@@ -14,6 +14,9 @@ from __future__ import annotations
 
 import os
 import time
+import warnings
+from concurrent.futures import Future
+from concurrent.futures.process import BrokenProcessPool
 from dataclasses import replace
 
 import numpy as np
@@ -446,13 +449,6 @@ def evaluate_dying_in_helpers(base, smp, **kw):
     return evaluate_exact(base, smp, **kw)
 
 
-def evaluate_slowly_in_helpers(base, smp, **kw):
-    """evaluate_exact, 0.4 s late in a helper process (the driver runs ahead meanwhile)."""
-    if os.getpid() != DRIVER_PID["pid"]:
-        time.sleep(0.4)
-    return evaluate_exact(base, smp, **kw)
-
-
 def test_a_lost_helper_is_recovered_by_the_driver_with_a_warning(monkeypatch):
     """Helpers that die: HelperLostWarning once, and the driver evaluates their pieces: every block equal to
     the serial one (assert_same)."""
@@ -465,29 +461,6 @@ def test_a_lost_helper_is_recovered_by_the_driver_with_a_warning(monkeypatch):
         pooled = list(par.evaluate_blocks(FLOE_BASE, iter(bl), workers=2, **FLOE_KW))
     assert len([w for w in rec if issubclass(w.category, par.HelperLostWarning)]) == 1
     assert_same(pooled, serial)
-
-
-def test_the_driver_holds_at_most_workers_plus_2_blocks_while_a_helper_is_slow(monkeypatch):
-    """A helper that takes 0.4 s per piece: the driver evaluates pieces itself meanwhile and draws blocks
-    ahead, but never more than W + 2 = 4 beyond those handed out; it reaches 4. Results equal serial."""
-    monkeypatch.setattr(par, "start_method", lambda: "fork")
-    bl = blocks(n=8 * 12, block=12)
-    serial = list(par.evaluate_blocks(FLOE_BASE, iter(bl), workers=1, **FLOE_KW))
-    drawn = []
-
-    def source():
-        for b in bl:
-            drawn.append(1)
-            yield b
-
-    monkeypatch.setitem(DRIVER_PID, "pid", os.getpid())
-    monkeypatch.setattr(par, "evaluate_exact", evaluate_slowly_in_helpers)
-    ahead, got = [], []
-    for item in par.evaluate_blocks(FLOE_BASE, source(), workers=2, **FLOE_KW):
-        got.append(item)
-        ahead.append(len(drawn) - (len(got) - 1))
-    assert max(ahead) == 4
-    assert_same(got, serial)
 
 
 def test_start_method_is_fork_only_without_other_threads(monkeypatch):
@@ -509,6 +482,8 @@ def test_usable_cores_is_the_affinity_mask_else_the_cpu_count(monkeypatch):
     """len(sched_getaffinity(0)); without the API os.cpu_count(), at least 1 (None counts as 1)."""
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1, 2}, raising=False)
     assert par.usable_cores() == 3
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {5})
+    assert par.usable_cores() == 1
     monkeypatch.delattr(os, "sched_getaffinity")
     monkeypatch.setattr(os, "cpu_count", lambda: 6)
     assert par.usable_cores() == 6
@@ -529,3 +504,121 @@ def test_workers_2_hands_pass_one_to_a_helper_process(monkeypatch):
         pooled = synthesize_rule(rigid_arctic(), RANGES, workers=2, **kw)
     assert np.allclose(pooled.exponents, serial.exponents, rtol=0, atol=1e-12)
     assert pooled.coefficient == pytest.approx(serial.coefficient, rel=1e-12) and pooled.refusals == serial.refusals
+
+
+class LazyFuture(Future):
+    """A future that a fake pool leaves pending until its result is asked for (then computed in this process)."""
+
+    def __init__(self, fn, args, kw):
+        super().__init__()
+        self._call = (fn, args, kw)
+
+    def result(self, timeout=None):
+        if not self.done() and FakePool.die:
+            self.set_exception(BrokenProcessPool("helper died"))
+        if not self.done():
+            fn, args, kw = self._call
+            self.set_result(fn(*args, **kw))
+        return super().result(timeout)
+
+
+class FakePool:
+    """Stands in for ProcessPoolExecutor: records its arguments, the pieces outstanding at each submit and the
+    shutdown; ``broken_at`` = k makes the k-th submit raise BrokenProcessPool (a pool that broke meanwhile)."""
+
+    made: list = []
+    broken_at = None
+    die = False  # every piece handed over fails with BrokenProcessPool (its helper died)
+
+    def __init__(self, max_workers=None, mp_context=None):
+        self.max_workers, self.mp_context = max_workers, mp_context
+        self.futures, self.outstanding, self.shutdown_args = [], [], None
+        FakePool.made.append(self)
+
+    def submit(self, fn, *args, **kw):
+        if FakePool.broken_at is not None and len(self.futures) + 1 >= FakePool.broken_at:
+            raise BrokenProcessPool("gone")
+        self.outstanding.append(1 + sum(not f.done() for f in self.futures))
+        self.futures.append(LazyFuture(fn, args, kw))
+        return self.futures[-1]
+
+    def shutdown(self, wait=True, cancel_futures=False):
+        self.shutdown_args = (wait, cancel_futures)
+
+
+@pytest.fixture
+def fake_pool(monkeypatch):
+    monkeypatch.setattr(FakePool, "made", [])
+    monkeypatch.setattr(FakePool, "broken_at", None)
+    monkeypatch.setattr(FakePool, "die", False)
+    monkeypatch.setattr(par, "ProcessPoolExecutor", FakePool)
+    return FakePool
+
+
+def test_pool_of_w_minus_1_helpers_each_at_most_two_pieces_ahead(fake_pool, monkeypatch):
+    """workers = 3 with a pool that never finishes a piece by itself: the pool is made once with W - 1 = 2
+    helpers and the start method's context ("spawn" here); at most 2 x 2 pieces are outstanding and that
+    depth is reached; the pool is shut down waiting, queued pieces cancelled; blocks equal serial (assert_same)."""
+    monkeypatch.setattr(par, "start_method", lambda: "spawn")
+    bl = blocks()
+    serial = list(par.evaluate_blocks(FLOE_BASE, iter(bl), **FLOE_KW))
+    assert fake_pool.made == []  # the default is serial: no pool
+    pooled = list(par.evaluate_blocks(FLOE_BASE, iter(bl), workers=3, **FLOE_KW))
+    assert_same(pooled, serial)
+    (pool,) = fake_pool.made
+    assert pool.max_workers == 2 and pool.mp_context.get_start_method() == "spawn"
+    assert max(pool.outstanding) == 4
+    assert pool.shutdown_args == (True, True)
+
+
+def test_a_pool_found_broken_at_submit_is_recovered_with_one_warning(fake_pool):
+    """The pool breaks before the 2nd piece is handed over: one HelperLostWarning with its message, no
+    further submit, the driver evaluates the rest; blocks equal serial (assert_same)."""
+    fake_pool.broken_at = 2
+    bl = blocks()
+    serial = list(par.evaluate_blocks(FLOE_BASE, iter(bl), workers=1, **FLOE_KW))
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        pooled = list(par.evaluate_blocks(FLOE_BASE, iter(bl), workers=2, **FLOE_KW))
+    lost = [w for w in rec if w.category is par.HelperLostWarning]
+    assert len(lost) == 1 and len(rec) == 1
+    assert str(lost[0].message) == "a helper process died; pass 1 goes on in this process"
+    assert len(fake_pool.made[0].futures) == 1
+    assert_same(pooled, serial)
+
+
+def test_a_piece_whose_helper_died_is_evaluated_by_the_driver_with_one_warning(fake_pool):
+    """The pieces handed over fail with BrokenProcessPool when their result is asked for: one HelperLostWarning
+    with its message, nothing handed over after it, those pieces evaluated by the driver; blocks equal
+    serial (assert_same)."""
+    fake_pool.die = True
+    bl = blocks()
+    serial = list(par.evaluate_blocks(FLOE_BASE, iter(bl), workers=1, **FLOE_KW))
+    with warnings.catch_warnings(record=True) as rec:
+        warnings.simplefilter("always")
+        pooled = list(par.evaluate_blocks(FLOE_BASE, iter(bl), workers=2, **FLOE_KW))
+    assert [(w.category, str(w.message)) for w in rec] == [
+        (par.HelperLostWarning, "a helper process died; pass 1 goes on in this process")]
+    assert len(fake_pool.made[0].futures) == 2  # the first block's two pieces, then none
+    assert_same(pooled, serial)
+
+
+def test_the_driver_holds_at_most_workers_plus_2_blocks_while_a_helper_is_busy(fake_pool):
+    """A helper that has not finished its pieces: the driver evaluates the other pieces itself and draws
+    blocks ahead, but never more than W + 2 = 4 beyond those handed out, and it reaches 4 (8 blocks,
+    workers = 2). Results equal serial (assert_same)."""
+    bl = blocks(n=8 * 12, block=12)
+    serial = list(par.evaluate_blocks(FLOE_BASE, iter(bl), workers=1, **FLOE_KW))
+    drawn = []
+
+    def source():
+        for b in bl:
+            drawn.append(1)
+            yield b
+
+    ahead, got = [], []
+    for item in par.evaluate_blocks(FLOE_BASE, source(), workers=2, **FLOE_KW):
+        got.append(item)
+        ahead.append(len(drawn) - (len(got) - 1))
+    assert max(ahead) == 4
+    assert_same(got, serial)
