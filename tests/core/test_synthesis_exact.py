@@ -357,3 +357,14 @@ def test_the_largest_mode_count_and_a_rigid_hull_without_stiffness_are_accepted(
     ex = evaluate_exact(arctic(bending_modes=MAX_BENDING_MODES), {"speed_m_s": np.array([2.0])}, mass_distribution="uniform")
     assert ex.accepted.all()
     assert evaluate_exact(rigid_arctic(), {"speed_m_s": np.array([2.0])}).accepted.all()
+
+
+def test_a_case_solved_without_a_finite_value_is_counted_non_finite():
+    """v = 0 exactly when v is not a term: the solver raises nothing but gives no finite Fmax (no
+    impact). Such a case is counted ``non_finite``, so the refusal counts add up to the refused cases
+    (before, it was refused under no reason)."""
+    s = {"speed_m_s": np.array([0.0, 1.0, 2.0, 0.0, 3.0])}
+    ex = evaluate_exact(rigid_arctic(), s, terms=("kappa",))
+    assert np.array_equal(ex.accepted, s["speed_m_s"] > 0)
+    assert ex.refusals == {"non_finite": 2}
+    assert sum(ex.refusals.values()) == int((~ex.accepted).sum())

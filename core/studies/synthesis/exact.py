@@ -154,8 +154,10 @@ def _solve(p: HeadOnParams, target: str, mass_distribution: str, table):
     return moment, fn
 
 
-def _solve_isolating(p: HeadOnParams, idx: np.ndarray, target, mass_distribution, table, out_t, out_f, refusals):
-    """Solve cases ``idx``; when the batch is refused, bisect to find and count the refused cases."""
+def _solve_isolating(p: HeadOnParams, idx: np.ndarray, target, mass_distribution, table, out_t, out_f, refusals,
+                     raised=None):
+    """Solve cases ``idx``; when the batch is refused, bisect to find and count the refused cases
+    (marked in the bool array ``raised`` when given)."""
     try:
         t, f = _solve(_subset(p, idx), target, mass_distribution, table)
         out_t[idx], out_f[idx] = t, f
@@ -164,10 +166,12 @@ def _solve_isolating(p: HeadOnParams, idx: np.ndarray, target, mass_distribution
         if idx.size == 1:
             reason = f"model:{getattr(exc, 'field', type(exc).__name__)}"
             refusals[reason] = refusals.get(reason, 0) + 1
+            if raised is not None:
+                raised[idx] = True
             return
     half = idx.size // 2
-    _solve_isolating(p, idx[:half], target, mass_distribution, table, out_t, out_f, refusals)
-    _solve_isolating(p, idx[half:], target, mass_distribution, table, out_t, out_f, refusals)
+    _solve_isolating(p, idx[:half], target, mass_distribution, table, out_t, out_f, refusals, raised)
+    _solve_isolating(p, idx[half:], target, mass_distribution, table, out_t, out_f, refusals, raised)
 
 
 def evaluate_exact(base: HeadOnParams, sample: Mapping[str, np.ndarray], *, target: str = "fmax_normal_n",
@@ -200,13 +204,17 @@ def evaluate_exact(base: HeadOnParams, sample: Mapping[str, np.ndarray], *, targ
     out_t = np.full(n, np.nan)
     out_f = np.full(n, np.nan)
     idx = np.flatnonzero(~refused)
+    raised = np.zeros(n, dtype=bool)
     if idx.size:
         with np.errstate(all="ignore"):
-            _solve_isolating(p, idx, target, mass_distribution, table, out_t, out_f, refusals)
+            _solve_isolating(p, idx, target, mass_distribution, table, out_t, out_f, refusals, raised)
     ok = np.isfinite(out_t) & (out_t > 0) & ~refused
     lost = ~ok & ~refused & np.isfinite(out_t)  # solved but not positive: no logarithm
     if lost.any():
         refusals["non_positive"] = refusals.get("non_positive", 0) + int(lost.sum())
+    no_value = ~refused & ~raised & ~np.isfinite(out_t)  # solved without an error, but no finite value
+    if no_value.any():
+        refusals["non_finite"] = refusals.get("non_finite", 0) + int(no_value.sum())
     out_t[~ok] = np.nan
     out_f[~ok] = np.nan
     tv = np.where(ok[:, None], tv, np.nan)
