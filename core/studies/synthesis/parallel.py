@@ -1,14 +1,16 @@
 """Pass 1 of the synthesis on several cores: the exact model on sample blocks, shared between the
 driver process and a pool of spawned helpers, results in block order (docs/theory.md section 10).
 
-Each block is evaluated by the same function on the same samples as in the serial path, so the
-results are identical (bit for bit on one machine), whatever the number of workers and whichever
-process evaluated a piece; the driver consumes them in block order, so the accumulated fit is the
-serial one.
+Each block is evaluated by the same function on the same samples as in the serial path, whatever
+the number of workers and whichever process evaluated a piece; the driver consumes them in block
+order, so the accumulated fit is the serial one. Not bit for bit, though: a block is solved here in
+pieces, and the batch solver's peak-search grid depends on the cases that share a batch, so a value
+may differ from the whole block's in its last bits (up to 6e-16 relative seen); the accepted masks
+and refusal counts are the same, and the fitted rule agrees to 1e-12 (identical in bench/).
 
 Scheduling with ``workers`` = W: each block is cut into PIECES consecutive slices, evaluated one by
-one and joined again (evaluate_exact works case by case, so the joined result is bit for bit the
-whole block's). W - 1 helper processes are each kept at most two pieces ahead (one running, one
+one and joined again (evaluate_exact works case by case, so the joined result is the whole
+block's, to the rounding above). W - 1 helper processes are each kept at most two pieces ahead (one running, one
 queued, so a helper does not idle while the driver is busy), and the driver itself evaluates the
 next piece whenever the oldest block is not finished. A spawned helper pays its imports (numpy,
 scipy: 1-2 s of CPU) before its first piece; the driver works meanwhile, so that cost is hidden
