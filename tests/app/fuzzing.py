@@ -133,3 +133,19 @@ def check_non_finite(app, case) -> None:
     want = ["body", *[str(p) if isinstance(p, str) else p for p in path]]
     # the error names the leaf (or, for a union member, the field that holds it)
     assert any(loc[: len(want)] == want or want[: len(loc)] == loc and len(loc) > 1 for loc in locs), (want, locs)
+
+
+def fuzz_tests(schema, posts, app):
+    """The two tests of a fuzzing module over ``schema`` (its POST operations: ``posts``), calling ``app``."""
+
+    @schema.parametrize()
+    @CONTRACT_SETTINGS
+    def test_every_operation_holds_its_contract(case):
+        check_contract(case)
+
+    @posts.parametrize()
+    @NON_FINITE_SETTINGS
+    def test_non_finite_numbers_in_any_body_are_422_naming_the_field(case):
+        check_non_finite(app, case)
+
+    return test_every_operation_holds_its_contract, test_non_finite_numbers_in_any_body_are_422_naming_the_field

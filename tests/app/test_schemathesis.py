@@ -7,31 +7,15 @@ The checks, settings and the job-service fixture are in tests/app/fuzzing.py.
 
 from __future__ import annotations
 
-from tests.app.fuzzing import (  # noqa: F401  (job_service_running: the module's autouse fixture)
-    CONTRACT_SETTINGS,
-    NON_FINITE_SETTINGS,
-    RECORDS,
-    app_and_schema,
-    check_contract,
-    check_non_finite,
-    job_service_running,
-)
+from tests.app.fuzzing import RECORDS, app_and_schema, fuzz_tests
+from tests.app.fuzzing import job_service_running  # noqa: F401  (the module's autouse fixture)
 
 APP, _schema = app_and_schema()
 schema = _schema.exclude(path_regex=RECORDS)
 posts = schema.include(method="POST")
 
-
-@schema.parametrize()
-@CONTRACT_SETTINGS
-def test_every_operation_holds_its_contract(case):
-    check_contract(case)
-
-
-@posts.parametrize()
-@NON_FINITE_SETTINGS
-def test_non_finite_numbers_in_any_body_are_422_naming_the_field(case):
-    check_non_finite(APP, case)
+test_every_operation_holds_its_contract, test_non_finite_numbers_in_any_body_are_422_naming_the_field = \
+    fuzz_tests(schema, posts, APP)
 
 
 def test_the_two_fuzzing_modules_cover_every_operation_once():

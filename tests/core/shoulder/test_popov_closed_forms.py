@@ -221,15 +221,10 @@ def test_popov_circular_strip_crushed_through_reports_the_largest_force_on_the_w
     c = report_hull_case(100, 40, 75, 0.06, 0.51, 15, 1, thickness_cap=True)
     validate_case(c)
     pe = popov_estimate(c)
-    b = c.normal_frame_angle_rad
-    sb, cb = math.sin(b), math.cos(b)
-    R, h = c.floe_radius_m, c.thickness_m
-
-    def area(z):
-        return _eq91_area(z / cb, R, sb) - _eq91_area(max(z - h * sb, 0.0) / cb, R, sb)
-
-    z_end = h * sb + R * cb
-    w_strip, _ = quad(lambda z: c.crushing_pressure_pa * area(z), 0.0, z_end, points=[h * sb, R * cb], epsrel=1e-12)
+    area, z_end = _strip_area(c)
+    sb, cb = math.sin(c.normal_frame_angle_rad), math.cos(c.normal_frame_angle_rad)
+    w_strip, _ = quad(lambda z: c.crushing_pressure_pa * area(z), 0.0, z_end,
+                      points=[c.thickness_m * sb, c.floe_radius_m * cb], epsrel=1e-12)
     assert w_strip < 0.6 * pe.energy_j  # the case is crushed through (about 21 J of 47 J)
     f_grid = c.crushing_pressure_pa * np.array([area(z) for z in np.linspace(0.0, z_end, 200_001)])
     assert pe.fmax_n >= f_grid.max() * (1 - 1e-12)
@@ -237,6 +232,18 @@ def test_popov_circular_strip_crushed_through_reports_the_largest_force_on_the_w
     assert abs(pe.area_m2 / area(pe.penetration_m) - 1) < 1e-9
     assert 0 < pe.penetration_m < z_end
     assert abs(pe.time_of_max_s / _strip_time(c, area, pe.penetration_m, pe) - 1) < 1e-6
+
+
+def _strip_area(c):
+    """Eq 91's thickness strip A(zeta) = A(h_l) - A(h_b), h_l = zeta / cos b_n, h_b = (zeta - h sin b_n) / cos b_n,
+    typed here, and zeta_end = h sin b_n + R cos b_n where it vanishes (h_b = R)."""
+    sb, cb = math.sin(c.normal_frame_angle_rad), math.cos(c.normal_frame_angle_rad)
+    R, h = c.floe_radius_m, c.thickness_m
+
+    def area(z):
+        return _eq91_area(z / cb, R, sb) - _eq91_area(max(z - h * sb, 0.0) / cb, R, sb)
+
+    return area, h * sb + R * cb
 
 
 def _strip_time(c, area, z_p, pe):
@@ -262,17 +269,11 @@ def test_popov_circular_strip_that_peaks_before_the_floe_stops_reports_the_peak(
 
     c = report_hull_case(100, 40, 75, 0.06, 0.51, 9, 1, thickness_cap=True)
     pe = popov_estimate(c)
-    b = c.normal_frame_angle_rad
-    sb, cb = math.sin(b), math.cos(b)
-    R, h = c.floe_radius_m, c.thickness_m
-
-    def area(z):
-        return _eq91_area(z / cb, R, sb) - _eq91_area(max(z - h * sb, 0.0) / cb, R, sb)
+    area, z_end = _strip_area(c)
 
     def work(z):
         return quad(lambda x: c.crushing_pressure_pa * area(x), 0.0, z, epsrel=1e-12, limit=200)[0]
 
-    z_end = h * sb + R * cb
     assert work(z_end) > pe.energy_j  # the floe is stopped
     z_m = brentq(lambda z: work(z) - pe.energy_j, 1e-9, z_end, xtol=1e-14)
     f_grid = c.crushing_pressure_pa * np.array([area(z) for z in np.linspace(0.0, z_m, 200_001)])
