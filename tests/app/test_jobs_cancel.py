@@ -73,15 +73,18 @@ def test_headon_kind_with_a_hook_that_never_fires_equals_the_sync_answer():
 
 
 def test_delete_of_a_running_headon_sweep_job_frees_the_worker_within_two_seconds(tmp_path, monkeypatch):
-    """A 10^5-case sweep job on the process pool: once it reports progress, DELETE; the worker's
-    chunk returns "stopped" within 2 s of the DELETE (a chunk is about 0.2 s; the stop flag is polled
-    every 0.2 s), the progress stays where it was (< 1), no result."""
+    """A 10^5-case sweep job (three bending modes) on the process pool: once it reports progress,
+    DELETE; the worker's chunk returns "stopped" within 2 s of the DELETE (a chunk is about 0.2 s;
+    the stop flag is polled every 0.2 s), the progress stays where it was (< 1), no result. Progress
+    is reported every 0.5 s, so any reported progress below 1 is taken: on a fast machine the
+    one-mode sweep was over (2.8 s) before a report below one half arrived."""
+    big = {**BIG, "case": {**BIG["case"], "ship": {**BIG["case"]["ship"], "bending_modes": 3}}}
     with service(tmp_path, monkeypatch, workers=1) as client:
         svc = client.app.state.jobs
-        r = client.post("/api/v1/jobs", json={"kind": "headon_sweep", "input": BIG})
+        r = client.post("/api/v1/jobs", json={"kind": "headon_sweep", "input": big})
         assert r.status_code == 202, r.text
         loc, job_id = r.headers["location"], r.json()["id"]
-        wait(client, loc, lambda j: j["status"] == "running" and 0 < j["progress"] < 0.95 * 0.5)
+        wait(client, loc, lambda j: j["status"] == "running" and 0 < j["progress"] < 1, timeout=60.0)
         run = svc.inflight[job_id]
         t0 = time.monotonic()
         c = client.delete(loc)
