@@ -133,6 +133,7 @@ def popov_estimate(case) -> PopovResult:
         hi = 1.0
         while work(hi) < energy:
             hi *= 2.0
+
     def largest_force(z_hi):
         # the strip force of the circular edge rises, then falls (its area A(h_l) - A(h_b) shrinks
         # once eq 91's A' decreases, and after h_l = R); unimodal on [0, z_hi]

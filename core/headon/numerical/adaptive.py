@@ -149,6 +149,9 @@ def simulate_adaptive(dof, a, expo, k, crushing, t_cap, rtol, t_fast, delta_ref,
     n_steps = 0
     for _ in range(MAX_SEGMENTS):
         rhs = make_rhs(regime, u_p)
+        # the reload and touch levels sit this far above D and u_p [m]: a segment that starts on its
+        # level (a restart at a maximum, a loss of contact) may start a rounding above it
+        guard = 1e-12 * max(d_max, delta_ref)
         if regime == "load":
             ev_max = ev_delta_rate
             ev_max.direction = -1.0
@@ -159,17 +162,17 @@ def simulate_adaptive(dof, a, expo, k, crushing, t_cap, rtol, t_fast, delta_ref,
         elif regime == "elastic":
             ev_loss = make_level(u_p)
             ev_loss.direction, ev_loss.terminal = -1.0, True
-            # reload at delta = D (+ a 1e-12 relative guard: after a restart at a maximum delta may still
-            # creep up by rounding, which must not re-trigger at t0; the force error is k_ice * eps)
-            ev_reload = make_level(d_max + 1e-12 * max(d_max, delta_ref))
+            # reload at delta = D + guard: after a restart at a maximum delta may still creep up by
+            # rounding, which must not re-trigger at t0; the force error is k_ice * guard
+            ev_reload = make_level(d_max + guard)
             ev_reload.direction, ev_reload.terminal = 1.0, True
             events = [ev_loss, ev_reload]
         else:
-            # touch at delta = u_p, with the reload's 1e-12 relative guard: the loss of contact that
-            # started this free flight is at u_p, so delta may start a rounding above u_p (4e-16 m
-            # seen), dip below and rise again within the first step; an event at u_p itself then
-            # sees no upward crossing, the ship passes the ice edge and the ram runs to the time cap
-            ev_touch = make_level(u_p + 1e-12 * max(d_max, delta_ref))
+            # touch at delta = u_p + guard: the loss of contact that started this free flight is at u_p,
+            # so delta may start a rounding above u_p (4e-16 m seen), dip below and rise again within
+            # the first step; an event at u_p itself then sees no upward crossing, the ship passes
+            # the ice edge and the ram runs to the time cap
+            ev_touch = make_level(u_p + guard)
             ev_touch.direction, ev_touch.terminal = 1.0, True
             events = [ev_touch]
         sol = solve_ivp(rhs, (t0, t_cap), y, method="DOP853", rtol=rtol, atol=atol, max_step=max_step,
@@ -186,7 +189,7 @@ def simulate_adaptive(dof, a, expo, k, crushing, t_cap, rtol, t_fast, delta_ref,
         t1 = float(sol.t[-1])
         missed_reload = None
         if regime == "elastic" and not grazing:
-            missed_reload = _first_crossing(sol, s, kk, t0, t1, d_max + 1e-12 * max(d_max, delta_ref))
+            missed_reload = _first_crossing(sol, s, kk, t0, t1, d_max + guard)
         if missed_reload is not None:  # delta passed D and came back within one step: reload there
             t1 = missed_reload
         segments.append((t0, t1, sol.sol, regime, d_max, u_p))
