@@ -26,6 +26,7 @@ from core.headon.modal import (
     ModalSolution,
     _end_of_contact,
     _force_grid,
+    _halley_step,
     _refine_maxima,
     _series,
     find_peak,
@@ -395,6 +396,28 @@ def test_the_grid_cap_refuses_a_zero_beyond_it_and_finds_one_before_it():
         find_peak(synthetic([[1.0, 1e-9]], [[1.0, 33330.0]]))
     pk = find_peak(synthetic([[1.0, 1e-9]], [[1.0, 33000.0]]))
     assert pk.contact_end_s[0] == pytest.approx(np.pi, rel=1e-12)
+
+
+# ----------------------------------------------------------------------------------------------
+# Halley's step and its predicted error
+
+
+@pytest.mark.parametrize("e0", [3e-2, 1e-2, 3e-3])
+def test_halley_step_and_its_predicted_error_on_3_sin_2x_minus_1(e0):
+    """f(x) = 3 sin(2x) - 1 (root r = asin(1/3) / 2, where f'' / f' and f''' / f' are both O(1) and of
+    different size) from x0 = r (1 + e0): the step is h = 2 f f' / (2 f'^2 - f f'') written here (1e-15),
+    and the predicted error equals the true error |x0 - h - r| of Halley's cubic convergence,
+    |f''^2 / (4 f'^2) - f''' / (6 f')| |h|^3, to O(e0) (1 % relative; the true error is >= 5e-10 r, far
+    above rounding). The constant is 0.79 here; dropping either term, flipping its sign or changing a
+    coefficient moves it by >= 12 %."""
+    r = 0.5 * np.arcsin(1.0 / 3.0)
+    x0 = r * (1.0 + e0)
+    f, f1, f2, f3 = (3 * np.sin(2 * x0) - 1, 6 * np.cos(2 * x0), -12 * np.sin(2 * x0), -24 * np.cos(2 * x0))
+    h, err = _halley_step(np.array([f]), np.array([f1]), np.array([f2]), np.array([f3]))
+    np.testing.assert_allclose(h, 2 * f * f1 / (2 * f1**2 - f * f2), rtol=1e-15)
+    true_err = abs(x0 - h[0] - r)
+    assert true_err > 5e-10 * r
+    np.testing.assert_allclose(err[0], true_err, rtol=1e-2)
 
 
 # ----------------------------------------------------------------------------------------------
