@@ -39,7 +39,7 @@ def find_roots(c_free, c, omega2, *, max_iter: int = 100, rtol: float = 2e-15, c
     Returns an array of shape (n, K+1). Each root leaves the iteration as soon as its Newton step
     is below ``rtol``; the rest go on, compacted (the work follows the unconverged roots only).
     """
-    c_free = np.asarray(c_free, dtype=float)
+    c_free = np.asarray(c_free)
     n, k = c.shape
     if n > chunk:
         return np.concatenate([
@@ -56,7 +56,7 @@ def find_roots(c_free, c, omega2, *, max_iter: int = 100, rtol: float = 2e-15, c
     # coincident poles (e.g. R_th = R_A2 gives omega_th = omega_z) leave an empty gap: its root sits on
     # the pole with zero residue, and the merged pole acts as one oscillator with C = C_a + C_b
     degenerate = (hi - lo) <= 1e-13 * np.abs(lo)
-    out = np.where(degenerate, lo, 0.5 * (lo + hi))
+    out = lo.copy()  # degenerate roots keep it; every other entry is written by the iteration
     idx = np.flatnonzero(~degenerate)
     case = idx % n
     root = idx // n
@@ -125,14 +125,12 @@ class ModalSolution:
 
     def force_n(self, t_s):
         """Normal bow force F_n(t) = sum_j b_j sin(omega_j t) [N]; ``t_s`` shape (n, m) or (m,)."""
-        t = np.asarray(t_s, dtype=float)
-        t = np.broadcast_to(t, (self.b_j.shape[0],) + t.shape[-1:]) if t.ndim == 1 else t
+        t = np.broadcast_to(t_s, (self.b_j.shape[0], np.shape(t_s)[-1]))  # (m,) shared by the batch, or (n, m)
         return np.einsum("nj,njm->nm", self.b_j, np.sin(self.omega_j[:, :, None] * t[:, None, :]))
 
     def force_rate_n_s(self, t_s):
         """dF_n/dt = sum_j b_j omega_j cos(omega_j t) [N/s]; ``t_s`` shape (n, m) or (m,)."""
-        t = np.asarray(t_s, dtype=float)
-        t = np.broadcast_to(t, (self.b_j.shape[0],) + t.shape[-1:]) if t.ndim == 1 else t
+        t = np.broadcast_to(t_s, (self.b_j.shape[0], np.shape(t_s)[-1]))  # (m,) shared by the batch, or (n, m)
         return np.einsum("nj,njm->nm", self.b_j * self.omega_j, np.cos(self.omega_j[:, :, None] * t[:, None, :]))
 
     def coordinate_amplitudes(self, label: str) -> np.ndarray:
@@ -145,14 +143,14 @@ class ModalSolution:
     def coordinate(self, label: str, t_s, derivative: int = 0):
         """Oscillator coordinate q_k(t) (derivative 0), velocity (1) or acceleration (2) on times (m,)."""
         amp = self.coordinate_amplitudes(label)
-        return _sine_series(amp, self.omega_j, np.asarray(t_s, dtype=float), derivative)
+        return _sine_series(amp, self.omega_j, np.asarray(t_s), derivative)
 
     def free_mass_displacement(self, gain, t_s, derivative: int = 0):
         """Response of a free mass u'' = -gain F_n with u(0) = u'(0) = 0 [m] (eqs 12, 31):
 
         u(t) = -gain sum_j b_j (t / omega_j - sin(omega_j t) / omega_j^2).
         """
-        t = np.asarray(t_s, dtype=float)[None, :]
+        t = np.asarray(t_s)[None, :]
         w = self.omega_j[:, :, None]
         bj = self.b_j[:, :, None]
         if derivative == 0:
@@ -249,12 +247,11 @@ def _force_grid_direct(b, w, dt):
     while alive.any():
         if k0 + _DIRECT_BLOCK > _GRID_MAX_POINTS:
             raise ArithmeticError("the bow force did not return to zero: no end of contact found")
-        k = np.arange(k0, k0 + _DIRECT_BLOCK, dtype=float)
+        k = np.arange(k0, k0 + _DIRECT_BLOCK)
         f = np.einsum("nj,mnj->mn", b, np.sin(k[:, None, None] * theta[None, :, :]))  # (m, n)
-        if k0 == 0:
-            f[0] = 0.0  # sin 0, exactly
         neg = f <= 0.0
-        neg[0] &= k0 > 0  # k = 0 is the start of contact, not its end
+        if k0 == 0:
+            neg[0] = False  # k = 0 (F = sin 0 = 0 exactly) is the start of contact, not its end
         ended = alive & neg.any(axis=0)
         k_end[ended] = k0 + neg[:, ended].argmax(axis=0)
         alive &= ~ended
@@ -296,8 +293,8 @@ def _force_grid(b, w, dt):
             cap = max(2 * cap, stop + 1)
             rows = np.concatenate([rows, np.zeros((cap - rows.shape[0], n))])
         block_start = k + 1
-        if k % _GRID_RESTART == 0:  # exact restart at k (sin 0 = 0: no sines at k = 0)
-            u = bt * np.sin(k * theta) if k else np.zeros_like(bt)
+        if k % _GRID_RESTART == 0:  # exact restart at k
+            u = bt * np.sin(k * theta)
             d = b2h * np.cos((k + 0.5) * theta)
         while k < stop:
             u += d
