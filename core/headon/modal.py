@@ -481,16 +481,18 @@ def _peak_chunk(b, w, ppp, candidates):
     tc = dt[ci] * ki
     t_lo = np.maximum(tc - dt[ci], 0.0)
     t_hi = np.minimum(tc + dt[ci], end[ci])
-    # Newton starts at the vertex of the parabola through the three grid points (within half a step)
+    # Newton starts at the vertex of the parabola through the three grid points: with rises A = f0 - fm >= 0
+    # and B = f0 - fp >= 0 (a grid-local maximum) the shift 0.5 (A - B) / (A + B) is within half a step,
+    # so the start stays above t_lo = t_k - dt; only the end of contact can cut it
     km = np.maximum(ki, 1)
     fm, f0, fp = g[km - 1, ci], g[km, ci], g[km + 1, ci]
     curv = fm - 2.0 * f0 + fp
     with np.errstate(divide="ignore", invalid="ignore"):
         shift = np.where((ki > 0) & (curv < 0), 0.5 * (fm - fp) / curv, 0.0)
-    tc = np.clip(tc + dt[ci] * np.clip(shift, -0.5, 0.5), t_lo, t_hi)
+    tc = np.minimum(tc + dt[ci] * shift, t_hi)
     bc, wc = b[ci], w[ci]
     tc = _refine_maxima(bc, wc, tc, t_lo, t_hi)
-    fc = _series(bc, wc, tc, 0)
+    fc = _series(bc, wc, tc)
     # the largest refined candidate per case (ties: the first in the order above, as argmax would)
     order = np.lexsort((-fc, ci))
     pick = order[np.searchsorted(ci[order], cols)]

@@ -15,6 +15,7 @@ search reads b_j and omega_j only) and ARCTIC batches otherwise. Tolerances per 
 
 from __future__ import annotations
 
+import functools
 import warnings
 from types import SimpleNamespace
 
@@ -22,6 +23,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
+import core.headon.modal as modal
 from core.headon.modal import (
     ModalSolution,
     _end_of_contact,
@@ -283,6 +285,25 @@ def test_a_ripple_on_a_slow_hump_gives_the_largest_ripple_crest(copies):
     the largest of the refined candidates is the dense maximum (1e-14, time 1e-12), the end is F's first zero (2e-14)."""
     b, w = np.tile([1.0, 0.01], (copies, 1)), np.tile([1.0, 200.0], (copies, 1))
     check_peaks(find_peak(synthetic(b, w)), b, w)
+
+
+@pytest.mark.parametrize(("case", "end_iterations"), [("arctic", 2), ("synthetic", 4)])
+def test_find_peak_starts_are_within_two_halley_iterations_of_the_answer(monkeypatch, case, end_iterations):
+    """The refinements start close: the maxima at the vertex of the parabola through the three grid points
+    around each candidate (error O(dt^3)), the end of contact at the chord's zero between the last positive
+    and the first non-positive grid point (O(dt^2)). With _refine_maxima limited to 2 Halley iterations and
+    _end_of_contact to 2 (20 ARCTIC cases, kappa 0.05-5, three bending modes) or 4 (20 synthetic sums of
+    three terms, omega 1-40 rad/s), Fmax (1e-14), its time (1e-12) and the contact end (2e-14) still equal
+    the dense references; one iteration fewer misses them (time by ~1e-9 or worse, end by ~1e-12 or worse)."""
+    if case == "arctic":
+        sol = solve_modal(build_system(arctic(kappa=np.geomspace(0.05, 5.0, 20), bending_modes=3)))
+    else:
+        rng = np.random.default_rng(5)
+        w = np.sort(rng.uniform(1.0, 40.0, (20, 3)), axis=1)
+        sol = synthetic(rng.uniform(0.2, 1.0, (20, 3)) / w * 1e6, w)
+    monkeypatch.setattr(modal, "_refine_maxima", functools.partial(modal._refine_maxima, max_iter=2))
+    monkeypatch.setattr(modal, "_end_of_contact", functools.partial(modal._end_of_contact, max_iter=end_iterations))
+    check_peaks(find_peak(sol), sol.b_j, sol.omega_j)
 
 
 def test_end_of_contact_from_either_bracket_end_within_eight_iterations():
