@@ -306,6 +306,31 @@ def test_find_peak_starts_are_within_two_halley_iterations_of_the_answer(monkeyp
     check_peaks(find_peak(sol), sol.b_j, sol.omega_j)
 
 
+@pytest.mark.parametrize("offset", [-0.01, 0.003])
+def test_end_of_contact_converges_cubically_within_three_iterations(offset):
+    """_end_of_contact on 4 ARCTIC cases (three bending modes), bracket [0.8, 1.02] t_end, started at
+    (1 + offset) t_end: Halley's cubic steps reach the first zero of F_n to 1e-14 within 3 iterations
+    (1e-16 reached; Newton's quadratic steps are still 2e-7 and 4e-10 off after 3)."""
+    sol = solve_modal(build_system(arctic(kappa=np.array([0.05, 0.3, 1.0, 4.0]), bending_modes=3)))
+    b, w = sol.b_j, sol.omega_j
+    te = np.array([end_reference(b[i], w[i]) for i in range(4)])
+    got = _end_of_contact(b, w, 0.8 * te, 1.02 * te, (1.0 + offset) * te, max_iter=3)
+    np.testing.assert_allclose(got, te, rtol=1e-14)
+
+
+@pytest.mark.parametrize("offset", [-0.1, 0.1, 0.3])
+def test_refined_maxima_converge_cubically_within_three_iterations(offset):
+    """_refine_maxima on 4 ARCTIC cases (three bending modes) from t_max + offset T_min, bracket t_max -+ T_min:
+    Halley's cubic steps on dF_n/dt = 0 reach the time of max to 1e-14 within 3 iterations (5e-15 reached)."""
+    sol = solve_modal(build_system(arctic(kappa=np.array([0.05, 0.3, 1.0, 4.0]), bending_modes=3)))
+    b, w = sol.b_j, sol.omega_j
+    te = [end_reference(b[i], w[i]) for i in range(4)]
+    tm = np.array([peak_reference(b[i], w[i], te[i])[1] for i in range(4)])
+    period = 2.0 * np.pi / w.max(axis=1)
+    got = _refine_maxima(b, w, tm + offset * period, tm - period, tm + period, max_iter=3)
+    np.testing.assert_allclose(got, tm, rtol=1e-14)
+
+
 def test_end_of_contact_from_either_bracket_end_within_eight_iterations():
     """_end_of_contact on 4 ARCTIC cases, bracket [0.8, 1.02] t_end, started at either end or the middle:
     the first zero of F_n to 1e-14 relative within 8 Halley iterations (5 to 7 needed; bisection
