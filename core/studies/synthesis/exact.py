@@ -214,7 +214,7 @@ def evaluate_exact(base: HeadOnParams, sample: Mapping[str, np.ndarray], *, targ
         refusals["non_positive"] = refusals.get("non_positive", 0) + int(lost.sum())
     no_value = ~refused & ~raised & ~np.isfinite(out_t)  # solved without an error, but no finite value
     if no_value.any():
-        refusals["non_finite"] = refusals.get("non_finite", 0) + int(no_value.sum())
+        refusals["non_finite"] = int(no_value.sum())  # no other step counts this reason
     out_t[~ok] = np.nan
     out_f[~ok] = np.nan
     tv = np.where(ok[:, None], tv, np.nan)
