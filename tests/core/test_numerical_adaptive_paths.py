@@ -40,7 +40,7 @@ class _Dense:
 
 
 def _crossing(steps, fn, level=LEVEL):
-    return _first_crossing(_Dense(steps, fn), np.array([1.0]), 1, float(steps[0]), float(steps[-1]), level)
+    return _first_crossing(_Dense(steps, fn), np.array([1.0]), 1, float(steps[0]), level)
 
 
 @pytest.mark.parametrize("t_cross", [0.013, 0.09, 0.4711, 1.7])
@@ -96,7 +96,7 @@ def test_first_crossing_at_the_low_end_when_the_scalar_value_is_already_above(sh
     0.5 against the batched one, more than the 5e-5 below LEVEL there), the crossing is that low end (exact)."""
     h = 1.0 / RELOAD_SAMPLES_PER_STEP
     sol = _ShiftedDense([0.0, 1.0], lambda t: LEVEL + 1e-3 * (t - 0.3), shift)
-    t = _first_crossing(sol, np.array([1.0]), 1, 0.0, 1.0, LEVEL)
+    t = _first_crossing(sol, np.array([1.0]), 1, 0.0, LEVEL)
     assert t == h * math.floor(0.3 / h)
 
 
@@ -343,4 +343,43 @@ def test_step_budget_is_twelve_evaluations_per_step(monkeypatch):
     simulate_adaptive(_surge(), A_LIN, 1.0, K_ICE, "two-way", 30.0, 1e-11, T_E, 0.1, max_steps=-(-e // 12))
     with pytest.raises(NumericalRamError) as ex:
         simulate_adaptive(_surge(), A_LIN, 1.0, K_ICE, "two-way", 30.0, 1e-11, T_E, 0.1, max_steps=(e - 1) // 12)
+    assert ex.value.field == "body"
+
+
+def _heavy_mode_dof():
+    """Surge (M_SHIP, s = S) and a heavy slow hull mode (1e6 kg, 10 rad/s, s = 1), at V = 1 m/s: two contacts
+    (load, free flight, load), three solver calls."""
+    return _dof(["bow_heave", "surge", "mode1"], [0.0, 0.0, 100.0], [0.0, -S / M_SHIP, -1.0 / 1.0e6],
+                [-0.8, S, 1.0], [0.0, 1.0, 0.0])
+
+
+def test_step_budget_allows_exactly_twelve_evaluations_per_step(monkeypatch):
+    """The budget is 12 max_steps evaluations, the last one included: a ram of E evaluations with E a multiple
+    of 12 (counted through should_cancel, polled at every evaluation with CANCEL_POLL_STEPS = 1; the first
+    rtol of 1e-10..1e-7 whose E is one, the three solver calls of the ram making E = 0 mod 3) runs with
+    max_steps = E / 12 to the same result as without a budget, and one step less raises on 'body'."""
+    monkeypatch.setattr(adaptive, "CANCEL_POLL_STEPS", 1)
+    calls = {"n": 0}
+
+    def count():
+        calls["n"] += 1
+        return False
+
+    def run(rtol, max_steps=None):
+        calls["n"] = 0
+        return simulate_adaptive(_heavy_mode_dof(), A_STIFF, 1.0, K_ICE, "two-way", 60.0, rtol, 2.0 * math.pi / 10.0,
+                                 0.05, max_steps=max_steps, should_cancel=count)
+
+    counts = {}
+    for rtol in np.geomspace(1e-10, 1e-7, 31):
+        run(rtol)
+        counts[rtol] = calls["n"]
+    rtol, e = next((r, n) for r, n in counts.items() if n % 12 == 0)
+    free = run(rtol)
+    bounded = run(rtol, max_steps=e // 12)
+    assert calls["n"] == e
+    assert [seg[3] for seg in bounded[0].segments] == ["load", "free", "load"]
+    assert bounded[1:] == free[1:]
+    with pytest.raises(NumericalRamError) as ex:
+        run(rtol, max_steps=e // 12 - 1)
     assert ex.value.field == "body"

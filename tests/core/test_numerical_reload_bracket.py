@@ -34,7 +34,7 @@ class _Sol:
 
 
 def _crossing(shift: float, slope: float = 1e-3):
-    return _first_crossing(_Sol(shift, slope), np.array([1.0]), 1, 0.0, 1.0, LEVEL)
+    return _first_crossing(_Sol(shift, slope), np.array([1.0]), 1, 0.0, LEVEL)
 
 
 def test_crossing_is_refined_by_brentq_when_both_evaluations_agree():
@@ -58,4 +58,4 @@ def test_low_end_already_above_alone_puts_the_crossing_at_the_low_end():
 def test_segment_starting_above_the_level_alone_has_no_crossing_after_its_start():
     # every batched sample is above a lower level, so the bracket's low end is the segment start t0,
     # where delta alone is above it too
-    assert _first_crossing(_Sol(+1.0), np.array([1.0]), 1, 0.0, 1.0, LEVEL - 0.1) is None
+    assert _first_crossing(_Sol(+1.0), np.array([1.0]), 1, 0.0, LEVEL - 0.1) is None

@@ -17,8 +17,9 @@ __all__ = ["AdaptiveEvaluator", "simulate_adaptive"]
 RELOAD_SAMPLES_PER_STEP = 16
 
 
-def _first_crossing(sol, s, kk: int, t0: float, t1: float, level: float) -> float | None:
-    """First time in (t0, t1] at which delta = s . q [m] rises above ``level`` (the reload indentation D).
+def _first_crossing(sol, s, kk: int, t0: float, level: float) -> float | None:
+    """First time after t0 (the segment's start; the steps ``sol.t`` end at its end) at which delta = s . q [m]
+    rises above ``level`` (the reload indentation D).
 
     A level event only sees a sign change between two solver steps: when delta passes D and falls back
     within one step (a hull-mode ripple on the unloading branch), the reload to crushing is missed and the
@@ -51,6 +52,26 @@ def _first_crossing(sol, s, kk: int, t0: float, t1: float, level: float) -> floa
     if excess(t_lo) >= 0.0:
         return t_lo if t_lo > t0 else None
     return float(brentq(excess, t_lo, t_hi, xtol=1e-15, rtol=1e-15))
+
+
+def _after_grazing(crushing: str, d_now: float, r_now: float, d_max: float, u_p: float, a: float, expo: float,
+                   k: float) -> tuple[str, float, float]:
+    """Contact regime after a grazing step (an event at the restart point, stepped over) [SI].
+
+    From the state after the step, delta = ``d_now`` [m] and its rate ``r_now`` [m/s], with D = ``d_max``
+    and the crushed depth ``u_p``: in two-way crushing, free flight if delta <= 0, else the loading law. In
+    irreversible crushing, free flight if delta <= u_p; crushing again if delta >= D and rising; otherwise
+    elastic unloading from D' = max(D, delta) over the crushed depth u_p' = D' - F_load(D') / k_ice (eq 5).
+    Returns (regime, D', u_p'); D and u_p are unchanged unless the new regime is the elastic one.
+    """
+    if crushing == "irreversible":
+        if d_now <= u_p:
+            return "free", d_max, u_p
+        if d_now >= d_max and r_now > 0.0:
+            return "load", d_max, u_p
+        d_max = max(d_max, d_now)
+        return "elastic", d_max, d_max - load_force_scalar_n(d_max, a, expo, k) / k
+    return ("free" if d_now <= 0.0 else "load"), d_max, u_p
 
 
 class AdaptiveEvaluator:
@@ -189,7 +210,7 @@ def simulate_adaptive(dof, a, expo, k, crushing, t_cap, rtol, t_fast, delta_ref,
         t1 = float(sol.t[-1])
         missed_reload = None
         if regime == "elastic" and not grazing:
-            missed_reload = _first_crossing(sol, s, kk, t0, t1, d_max + guard)
+            missed_reload = _first_crossing(sol, s, kk, t0, d_max + guard)
         if missed_reload is not None:  # delta passed D and came back within one step: reload there
             t1 = missed_reload
         segments.append((t0, t1, sol.sol, regime, d_max, u_p))
@@ -211,17 +232,7 @@ def simulate_adaptive(dof, a, expo, k, crushing, t_cap, rtol, t_fast, delta_ref,
             d_now, r_now = float(s @ y[:kk]), float(s @ y[kk:])
             if regime == "load" and d_now > d_max:
                 d_max, t_dmax = d_now, t1
-            if crushing == "irreversible":
-                if d_now <= u_p:
-                    new = "free"
-                elif d_now >= d_max and r_now > 0.0:
-                    new = "load"
-                else:
-                    d_max = max(d_max, d_now)
-                    u_p = d_max - load_force_scalar_n(d_max, a, expo, k) / k
-                    new = "elastic"
-            else:
-                new = "free" if d_now <= 0.0 else "load"
+            new, d_max, u_p = _after_grazing(crushing, d_now, r_now, d_max, u_p, a, expo, k)
         elif regime == "load":
             if crushing == "irreversible":  # maximum of delta: unload elastically from D
                 d_max = max(d_max, float(s @ y[:kk]))
