@@ -23,7 +23,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-import core.headon.modal as modal
+from core.headon import modal
 from core.headon.modal import (
     ModalSolution,
     _end_of_contact,
