@@ -224,17 +224,20 @@ def test_peak_search_chunks_partition_the_batch_in_order_of_grid_length(monkeypa
 
 @pytest.mark.parametrize(("b1", "w1"), [([1.0, 0.2, 0.05], [1.0, 3.0, 7.0]), ([1.0, 0.01], [1.0, 200.0]), ([1.0, 0.3], [1.0, 2.5])],
                          ids=["three terms", "ripple", "two terms"])
-def test_end_of_contact_from_the_rising_flank(b1, w1):
+def test_end_of_contact_from_before_the_maximum(b1, w1):
     """_end_of_contact started before the maximum t_max (at 0.3 and 0.6 t_max, F_n > 0: Halley's and Newton's
-    steps can point back towards t = 0, out of the bracket once its lower end has been raised to an iterate), with the bracket's lower end far below (0.01 and 0.3 t_max) and its upper end 1.02 t_end: the
-    first zero of F_n to 1e-14 relative (brentq), for every combination in one batch."""
+    steps can point back towards t = 0, out of the bracket once its lower end has been raised to an iterate),
+    with the bracket's lower end far below (0.01 and 0.3 t_max) and its upper end a quarter of the shortest
+    period after the first zero t_end (F_n < 0 on (t_end, hi]: the bracket holds that zero only): the first
+    zero of F_n to 1e-14 relative (brentq), for every combination in one batch."""
     b1, w1 = np.array(b1), np.array(w1)
     te = end_reference(b1, w1)
     tm = peak_reference(b1, w1, te)[1]
     lo = np.array([0.01, 0.01, 0.3, 0.3]) * tm
     x0 = np.array([0.3, 0.6, 0.3, 0.6]) * tm
-    hi = np.full(4, 1.02 * te)
-    assert np.all(force(b1, w1, lo) > 0) and force(b1, w1, hi[0]) <= 0 and np.all(force(b1, w1, x0) > 0)  # premise
+    hi = np.full(4, te + 0.5 * np.pi / w1.max())
+    after = np.linspace(te, hi[0], 2001)[1:]
+    assert np.all(force(b1, w1, lo) > 0) and np.all(force(b1, w1, x0) > 0) and np.all(force(b1, w1, after) < 0)  # premise
     b, w = np.tile(b1, (4, 1)), np.tile(w1, (4, 1))
     got = _end_of_contact(b, w, lo.copy(), hi.copy(), x0.copy())
     np.testing.assert_allclose(got, te, rtol=1e-14)
