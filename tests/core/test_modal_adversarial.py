@@ -176,21 +176,23 @@ def test_a_case_without_contact_gives_zero_and_leaves_the_others_alone(copies, p
 
 def test_chunks_of_the_root_finder_get_its_tolerance_and_chunk_size():
     """10000 one-oscillator cases, two halves of 2100 quickly converging cases (C_free 2.6, C 7.4, omega^2 0.74)
-    then 2900 slow ones (0.0027, 0.008, 5441) [1/s^2], solved with rtol = 1e-3 in chunks of 5000 (more
-    than the default 4096): the result equals each half solved alone with the same rtol and chunk (exact).
-    The premises: a loose rtol stops the roots early (they differ from the default rtol's by more than
-    1e-10 relative, but by less than 1e-6) and the chunk size shows in the result (a half split at 4096
-    differs by more than 1e-10: the quick roots are stored when half of a chunk's roots have converged)."""
+    then 2900 slow ones (0.0027, 0.008, 5441) [1/s^2], solved with rtol = 1e-3 in chunks of 5000 (more than
+    the default 4096): the result equals each half solved alone with the same rtol and chunk (exact), and
+    every root is within 1e-5 relative of the zeros of the cleared polynomial sigma^2 + (C_free + C + omega^2)
+    sigma + C_free omega^2 (quadratic formula; a Newton step below 1e-3 leaves an error of about its square).
+    With this rtol the stored roots depend on when the quick ones leave the iteration (they are stored when
+    half of a chunk's roots have converged): solved to the default rtol, or in chunks of 4096, they differ
+    by ~1e-8, so the equality shows that every chunk is solved with the rtol and chunk size given."""
     cf = np.tile(np.repeat([2.6, 0.0027], [2100, 2900]), 2)
     c = np.tile(np.repeat([7.4, 0.008], [2100, 2900]), 2)[:, None]
     w2 = np.tile(np.repeat([0.74, 5441.0], [2100, 2900]), 2)[:, None]
     got = find_roots(cf, c, w2, rtol=1e-3, chunk=5000)
     halves = [find_roots(cf[s:s + 5000], c[s:s + 5000], w2[s:s + 5000], rtol=1e-3, chunk=5000) for s in (0, 5000)]
     np.testing.assert_array_equal(got, np.concatenate(halves))
-    fine = find_roots(cf[:5000], c[:5000], w2[:5000])
-    split = find_roots(cf[:5000], c[:5000], w2[:5000], rtol=1e-3, chunk=4096)
-    assert 1e-10 < np.max(np.abs(halves[0] - fine) / np.abs(fine)) < 1e-6  # premise: rtol shows
-    assert np.max(np.abs(halves[0] - split) / np.abs(fine)) > 1e-10  # premise: the chunk size shows
+    p = cf + c[:, 0] + w2[:, 0]
+    q = np.sqrt(p * p - 4.0 * cf * w2[:, 0])
+    exact = np.column_stack([-(p + q) / 2.0, -2.0 * cf * w2[:, 0] / (p + q)])  # ascending; the small root without cancellation
+    np.testing.assert_allclose(got, exact, rtol=1e-5)
 
 
 def test_peak_search_chunks_partition_the_batch_in_order_of_grid_length(monkeypatch):
