@@ -85,7 +85,7 @@ SHARP_AND_FLAT = (np.array([1.0, 0.235, 0.418]), np.array([1.0, 5.214, 3.536]))
 
 
 @pytest.mark.parametrize("copies", [1, 10], ids=["direct grid", "recurrence"])
-def test_a_sharp_early_hump_beats_a_flat_one_with_six_higher_grid_values(copies):
+def test_a_sharp_early_hump_beats_a_flat_one_with_five_higher_grid_values(copies):
     """F_n = sin t + 0.235 sin 5.214 t + 0.418 sin 3.536 t (default grid, 12 points per shortest period): the
     highest maximum (1.02069 at 4.49 dt) is a sharp early hump whose grid local maximum (1.00805 at 5 dt) is
     below five grid values of a later, flat hump (up to 1.01938, 1.01734, 1.01712 at 23, 18 and 22 dt), but
