@@ -448,10 +448,12 @@ def _peak_chunk(b, w, ppp, candidates):
     dt = (2.0 * np.pi / w_max) / ppp
     g, k_end = _force_grid(b, w, dt)  # (m, n): rows are grid times; k_end: first k >= 1 with F_n <= 0
     # end of contact: safeguarded Newton between grid points k_end-1 (F > 0) and k_end (F <= 0), from
-    # the chord's zero (error O(dt^2) instead of O(dt): two to three fewer iterations)
+    # the chord's zero (error O(dt^2) instead of O(dt): two to three fewer iterations). F = 0 at both
+    # (every b_j = 0: zero speed) has no chord; the start k_end - 1 = 0 is the answer, no contact
     cols = np.arange(n)
     f_pos, f_neg = g[k_end - 1, cols], g[k_end, cols]
-    end = _end_of_contact(b, w, dt * (k_end - 1), dt * k_end, dt * (k_end - f_neg / (f_neg - f_pos)))
+    chord = np.divide(f_neg, f_neg - f_pos, out=np.ones(n), where=f_neg != f_pos)
+    end = _end_of_contact(b, w, dt * (k_end - 1), dt * k_end, dt * (k_end - chord))
     # candidate maxima: grid-local maxima inside the contact, at most ``candidates`` per case (the
     # largest; equal values: the earlier first), and only those that can beat the best grid value after
     # refinement (docstring). The best grid value on 1..k_end-1 is itself a local maximum (F > 0 there,

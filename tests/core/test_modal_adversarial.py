@@ -14,12 +14,22 @@ Tolerances per test.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-import core.headon.modal as modal
-from core.headon.modal import ModalSolution, _end_of_contact, find_peak, find_roots
+from core.headon import modal
+from core.headon.modal import (
+    ModalSolution,
+    _end_of_contact,
+    find_peak,
+    find_roots,
+    solve_modal,
+)
+from core.headon.system import build_system
+from tests.conftest import arctic
 
 BRENT = {"xtol": 1e-300, "rtol": 1e-15, "maxiter": 500}
 
@@ -94,7 +104,7 @@ def test_a_sharp_early_hump_beats_a_flat_one_with_five_higher_grid_values(copies
     its time (1e-12) and the contact end (2e-14) equal the dense references."""
     b1, w1 = SHARP_AND_FLAT
     te = end_reference(b1, w1)
-    fm, tm = peak_reference(b1, w1, te)
+    _fm, tm = peak_reference(b1, w1, te)
     k, dt, g = grid(b1, w1, 12, te)
     inside = (k >= 1) & (k * dt < te)
     local_max = k[1:-1][inside[1:-1] & (g[1:-1] >= g[:-2]) & (g[1:-1] >= g[2:])]
@@ -114,8 +124,8 @@ def test_a_peak_at_the_first_grid_point_is_refined(copies):
     end (2e-14) equal the dense references."""
     b1, w1 = np.array([1.0, 0.5]), np.array([1.0, 17.0])
     te = end_reference(b1, w1)
-    fm, tm = peak_reference(b1, w1, te)
-    k, dt, g = grid(b1, w1, 5, te)
+    _fm, tm = peak_reference(b1, w1, te)
+    _k, dt, g = grid(b1, w1, 5, te)
     assert 1.0 < tm / dt < 1.5 and int(np.argmax(g)) == 1  # premise
     b, w = np.tile(b1, (copies, 1)), np.tile(w1, (copies, 1))
     check_against_reference(find_peak(synthetic(b, w), points_per_period=5), b, w)
@@ -243,3 +253,23 @@ def test_end_of_contact_from_before_the_maximum(b1, w1):
     b, w = np.tile(b1, (4, 1)), np.tile(w1, (4, 1))
     got = _end_of_contact(b, w, lo.copy(), hi.copy(), x0.copy())
     np.testing.assert_allclose(got, te, rtol=1e-14)
+
+
+@pytest.mark.parametrize("copies", [1, 4], ids=["direct grid", "recurrence"])
+def test_a_zero_speed_case_gives_no_contact_without_warnings(copies):
+    """ARCTIC at 0, 3 and 6 m/s in one batch (three bending modes): at zero speed every b_j = 0 (F_n = 0
+    identically), so Fmax, its time and the contact end are exactly 0, with no floating-point warning
+    (the end's chord start would be 0 / 0); the other cases' answers equal the dense references (1e-14,
+    1e-12, 2e-14). Before the fix the zero case gave NaN for all three."""
+    speed = np.tile([3.0, 0.0, 6.0], copies)
+    sol = solve_modal(build_system(arctic(speed_m_s=speed, bending_modes=3)))
+    zero = speed == 0.0
+    assert np.all(sol.b_j[zero] == 0.0) and np.all(sol.b_j[~zero] > 0.0)  # premise
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        pk = find_peak(sol)
+    np.testing.assert_array_equal(pk.fmax_n[zero], 0.0)
+    np.testing.assert_array_equal(pk.time_of_max_s[zero], 0.0)
+    np.testing.assert_array_equal(pk.contact_end_s[zero], 0.0)
+    check_against_reference(type(pk)(pk.fmax_n[~zero], pk.time_of_max_s[~zero], pk.contact_end_s[~zero]),
+                            sol.b_j[~zero], sol.omega_j[~zero])

@@ -359,12 +359,31 @@ def test_the_largest_mode_count_and_a_rigid_hull_without_stiffness_are_accepted(
     assert evaluate_exact(rigid_arctic(), {"speed_m_s": np.array([2.0])}).accepted.all()
 
 
-def test_a_case_solved_without_a_finite_value_is_counted_non_finite():
-    """v = 0 exactly when v is not a term: the solver raises nothing but gives no finite Fmax (no
-    impact). Such a case is counted ``non_finite``, so the refusal counts add up to the refused cases
-    (before, it was refused under no reason)."""
+def test_a_zero_speed_case_has_no_force_and_is_counted_non_positive():
+    """v = 0 exactly when v is not a term: no contact, Fmax = 0 exactly (the peak search's zero-speed
+    case), which has no logarithm: refused as ``non_positive``; the refusal counts add up to the refused
+    cases. (Before the peak search's zero-speed fix this case came back as NaN.)"""
     s = {"speed_m_s": np.array([0.0, 1.0, 2.0, 0.0, 3.0])}
     ex = evaluate_exact(rigid_arctic(), s, terms=("kappa",))
     assert np.array_equal(ex.accepted, s["speed_m_s"] > 0)
-    assert ex.refusals == {"non_finite": 2}
+    assert ex.refusals == {"non_positive": 2}
     assert sum(ex.refusals.values()) == int((~ex.accepted).sum())
+
+
+def test_a_case_solved_without_a_finite_value_is_counted_non_finite(monkeypatch):
+    """A case that the solver returns as NaN without raising (no such case of the model is known since
+    the zero-speed fix; the count guards the bookkeeping) is refused and counted ``non_finite``, so the
+    refusal counts add up to the refused cases."""
+    solve = exact_mod._solve
+
+    def nan_for_the_second_case(p, *args):
+        t, f = solve(p, *args)
+        t, f = np.array(t, dtype=float), np.array(f, dtype=float)
+        t[np.asarray(p.speed_m_s) == 2.0] = np.nan
+        return t, f
+
+    monkeypatch.setattr(exact_mod, "_solve", nan_for_the_second_case)
+    s = {"speed_m_s": np.array([1.0, 2.0, 3.0])}
+    ex = evaluate_exact(rigid_arctic(), s, terms=("kappa",))
+    assert ex.accepted.tolist() == [True, False, True]
+    assert ex.refusals == {"non_finite": 1}

@@ -39,8 +39,9 @@ Samples the model refuses are not fitted but counted by reason: ``friction_lock`
 eq 13), ``floe_not_plate`` (D < 2 H, eqs 31-37), ``floe_edge_factor`` (G_i <= 0, eq 35),
 ``kappa_above_limit`` (kappa > MAX_KAPPA), ``gyradius_outside_consistent_family`` (docs/theory.md §3), ``non_positive`` (a term or the target not > 0, no logarithm), and
 ``model:<field>`` for any other refusal the solver raises on that case alone, and ``non_finite``
-for a case the solver returns without an error but with no finite value (e.g. v = 0 when v is not
-a term): the counts add up to the number refused.
+for a case the solver returns without an error but with no finite value (a safeguard: no such case
+of the model is known; v = 0 when v is not a term gives Fmax = 0, counted ``non_positive``): the
+counts add up to the number refused.
 
 Layout (one idea per module): ``sampling`` (ranges, unit-cube blocks, case_batch), ``exact`` (terms,
 the exact model per block, refusals), ``fit`` (error percentiles, the term-spread check),
