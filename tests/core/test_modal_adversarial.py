@@ -22,7 +22,6 @@ from scipy.optimize import brentq
 
 from core.headon import modal
 from core.headon.modal import (
-    ModalSolution,
     _end_of_contact,
     find_peak,
     find_roots,
@@ -30,6 +29,7 @@ from core.headon.modal import (
 )
 from core.headon.system import build_system
 from tests.conftest import arctic
+from tests.core.test_modal_independent import check_peaks, synthetic
 
 BRENT = {"xtol": 1e-300, "rtol": 1e-15, "maxiter": 500}
 
@@ -65,12 +65,6 @@ def peak_reference(b, w, t_end):
     return best
 
 
-def synthetic(b, w):
-    """A ModalSolution carrying only b_j and omega_j (all the peak search reads)."""
-    b, w = np.atleast_2d(np.asarray(b, float)), np.atleast_2d(np.asarray(w, float))
-    return ModalSolution(system=None, sigma_j=-w * w, omega_j=w, a_j=None, b_j=b)
-
-
 def grid(b, w, ppp, t_end):
     """The search grid's times k dt (k = 0 .. up to t_end) and F_n on them, dt = 2 pi / (omega_max ppp)."""
     dt = 2.0 * np.pi / w.max() / ppp
@@ -78,13 +72,9 @@ def grid(b, w, ppp, t_end):
     return k, dt, force(b, w, k * dt)
 
 
-def check_against_reference(pk, b, w, fmax_rel=1e-14, time_rel=1e-12, end_rel=2e-14):
-    for i in range(b.shape[0]):
-        te = end_reference(b[i], w[i])
-        fm, tm = peak_reference(b[i], w[i], te)
-        assert pk.contact_end_s[i] == pytest.approx(te, rel=end_rel, abs=0)
-        assert pk.fmax_n[i] == pytest.approx(fm, rel=fmax_rel, abs=0)
-        assert pk.time_of_max_s[i] == pytest.approx(tm, rel=time_rel, abs=0)
+def check_against_reference(pk, b, w):
+    """check_peaks of test_modal_independent with this module's references (every sampled local maximum refined)."""
+    check_peaks(pk, b, w, references=(end_reference, peak_reference))
 
 
 # ----------------------------------------------------------------------------------------------

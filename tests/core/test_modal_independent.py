@@ -102,11 +102,13 @@ def peak_reference(b, w, t_end):
     return float(force(b, w, tm)), tm
 
 
-def check_peaks(pk, b, w, fmax_rel=1e-14, time_rel=1e-12, end_rel=2e-14):
-    """find_peak's Fmax, time of max and contact end against the dense references, case by case."""
+def check_peaks(pk, b, w, fmax_rel=1e-14, time_rel=1e-12, end_rel=2e-14, references=None):
+    """find_peak's Fmax, time of max and contact end against the dense references, case by case
+    (``references``: another (end, peak) pair of reference functions)."""
+    end_ref, peak_ref = references or (end_reference, peak_reference)
     for i in range(b.shape[0]):
-        te = end_reference(b[i], w[i])
-        fm, tm = peak_reference(b[i], w[i], te)
+        te = end_ref(b[i], w[i])
+        fm, tm = peak_ref(b[i], w[i], te)
         assert pk.contact_end_s[i] == pytest.approx(te, rel=end_rel, abs=0)
         assert pk.fmax_n[i] == pytest.approx(fm, rel=fmax_rel, abs=0)
         assert pk.time_of_max_s[i] == pytest.approx(tm, rel=time_rel, abs=0)
