@@ -18,15 +18,27 @@ from scipy.integrate import quad
 from scipy.optimize import brentq, minimize_scalar
 
 from .derived import case_geometry
-from .geometry import angular_edge_area_m2, angular_edge_factor, circular_edge_area_m2, cross3
+from .geometry import (
+    angular_edge_area_m2,
+    angular_edge_factor,
+    circular_edge_area_m2,
+    cross3,
+)
 
-__all__ = ["PopovResult", "popov_estimate", "normal_speed_m_s"]
+__all__ = ["PopovResult", "crushing_work_j", "normal_speed_m_s", "popov_estimate"]
 
-# 24-point Gauss-Legendre rule on [0, 1]
+# 24-point Gauss-Legendre rule on [0, 1], mapped per piece of the work integral by z = a + L u(s)
+# (see _contact_law). Row 0, the piece from zeta = 0 where F ~ zeta^q (q = 1.5 or 2, times 1 - C2
+# for C1 A^(1-C2)): u = s^4, so F dz ~ s^(4q+3) ds, smooth enough for any C2 (u = s^2 leaves
+# s^(4-3 C2): up to 7e-8 off for C2 near 1). Rows 1-3, the pieces from a kink of F: u = s^4 (35 -
+# 84 s + 70 s^2 - 20 s^3), u' = 140 s^3 (1-s)^3, which smooths both ends: the strip start (F ~ c0
+# - c (z - a)^1.5) and the end of the eq 91 strip under C1 A^(1-C2) (F ~ (b - z)^(1-C2)). The
+# circular edge with the strip has 3 kinks, so at most 4 pieces.
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(24)
 _GL_S = 0.5 * (_GL_X + 1.0)
 _GL_W01 = 0.5 * _GL_W
-
+_U = np.vstack([_GL_S**4] + 3 * [_GL_S**4 * (35.0 - 84.0 * _GL_S + 70.0 * _GL_S**2 - 20.0 * _GL_S**3)])
+_DU = np.vstack([_GL_W01 * 4.0 * _GL_S**3] + 3 * [_GL_W01 * 140.0 * (_GL_S * (1.0 - _GL_S)) ** 3])
 
 @dataclass(frozen=True)
 class PopovResult:
@@ -48,6 +60,62 @@ def normal_speed_m_s(case) -> float:
     """v_n = v0 n_x: the closing speed along the plate normal (v0 sin a cos b_n) [m/s]."""
     _, _, pg = case_geometry(case)
     return case.speed_m_s * pg.normal_body[0]
+
+
+def _contact_law(case, pg):
+    """(force, work) of the 1D estimate: force(zeta) = (F, A) on arrays, F = p A or C1 A^(1-C2),
+    A from eq 91 or eq 93 at h_l = zeta / cos(beta_n), less the strip below the floe bottom
+    (h_b = (zeta - h sin(beta_n)) / cos(beta_n)) with thickness_cap; work(zeta) = int_0^zeta F dz [J].
+
+    F has kinks where an area formula changes piece: eq 91 clips h_l at R (zeta = R cos b_n), the
+    strip starts at h_b = 0 (zeta = h sin b_n) and, for eq 91, vanishes at h_b = R (h sin b_n + R cos b_n).
+    work splits its Gauss rule there (rule rows _U, _DU), all pieces in one force call.
+    """
+    bv = pg.beta_vertical_rad
+    cosb = math.cos(bv)
+    sin_b = math.sin(case.normal_frame_angle_rad)  # eq 91's sin(beta_n): 'current' equals the input at t = 0
+    sin_na = math.sin(bv)  # |n.a| at t = 0
+    R = case.floe_radius_m
+    use_pa = case.pressure_c1_pa is not None
+    angular = case.edge == "angular"
+    k_ang = angular_edge_factor(case.edge_angle_rad, case.approach_angle_rad)
+    kinks = [] if angular else [R * cosb]
+    if case.thickness_cap:
+        z_s = case.thickness_m * sin_na
+        kinks += [z_s] if angular else [z_s, z_s + R * cosb]
+    kinks.sort()
+
+    def force(zeta):
+        h_l = zeta / cosb
+        if angular:
+            a = angular_edge_area_m2(h_l, k_ang, sin_b)
+        else:
+            a = circular_edge_area_m2(h_l, R, sin_b)
+        if case.thickness_cap:  # strip between the top and bottom chords (see model.dynamics.rhs)
+            h_b = np.maximum(zeta - case.thickness_m * sin_na, 0.0) / cosb
+            if angular:
+                a = a - angular_edge_area_m2(h_b, k_ang, sin_b)
+            else:
+                a = a - circular_edge_area_m2(h_b, R, sin_b)
+        if use_pa:
+            return case.pressure_c1_pa * np.power(a, 1.0 - case.pressure_c2), a
+        return case.crushing_pressure_pa * a, a
+
+    def work(zeta):
+        # pieces [0, k1], [k1, k2], ..., [k_last, zeta] at the kinks inside (0, zeta)
+        edges = np.array([0.0, *[k for k in kinks if k < zeta], zeta])[:, None]
+        n = edges.size - 1
+        length = edges[1:] - edges[:-1]
+        f, _ = force(edges[:-1] + length * _U[:n])
+        return float((length * _DU[:n] * f).sum())
+
+    return force, work
+
+
+def crushing_work_j(case, zeta_m: float) -> float:
+    """W(zeta) = int_0^zeta F dzeta of the 1D estimate's contact law (eqs 91-93, thickness strip) [J]; zeta [m]."""
+    _, _, pg = case_geometry(case)
+    return _contact_law(case, pg)[1](zeta_m)
 
 
 def popov_estimate(case) -> PopovResult:
@@ -94,41 +162,16 @@ def popov_estimate(case) -> PopovResult:
     me = 1.0 / (inv_ship + inv_ice)
     vn = case.speed_m_s * n[0]
     energy = 0.5 * me * vn * vn
-    bv = pg.beta_vertical_rad
-    cosb = math.cos(bv)
-    sin_b = math.sin(case.normal_frame_angle_rad)  # eq 91's sin(beta_n): 'current' equals the input at t = 0
-    sin_na = math.sin(bv)  # |n.a| at t = 0
+    force, work = _contact_law(case, pg)
+    cosb = math.cos(pg.beta_vertical_rad)
     R = case.floe_radius_m
-    use_pa = case.pressure_c1_pa is not None
     angular = case.edge == "angular"
-    k_ang = angular_edge_factor(case.edge_angle_rad, case.approach_angle_rad)
-
-    def force(zeta):
-        h_l = zeta / cosb
-        if angular:
-            a = angular_edge_area_m2(h_l, k_ang, sin_b)
-        else:
-            a = circular_edge_area_m2(h_l, R, sin_b)
-        if case.thickness_cap:  # strip between the top and bottom chords (see model.dynamics.rhs)
-            h_b = np.maximum(zeta - case.thickness_m * sin_na, 0.0) / cosb
-            if angular:
-                a = a - angular_edge_area_m2(h_b, k_ang, sin_b)
-            else:
-                a = a - circular_edge_area_m2(h_b, R, sin_b)
-        if use_pa:
-            return case.pressure_c1_pa * np.power(a, 1.0 - case.pressure_c2), a
-        return case.crushing_pressure_pa * a, a
-
-    def work(zeta):
-        # int_0^zeta F dz with z = zeta s^2 (smooth integrand for F ~ z^q)
-        f, _ = force(zeta * _GL_S * _GL_S)
-        return float(zeta * np.sum(_GL_W01 * f * 2.0 * _GL_S))
 
     # zeta_m: the root of W(zeta) = E, bracketed in (0, hi]. W(0) = 0 < E (E > 0 and F > 0 for
     # zeta > 0 on a validated case). F never vanishes but for the circular edge with the
     # thickness strip: once h_b reaches R the strip is gone (F = 0), so W is bounded there.
     if case.thickness_cap and not angular:
-        hi = case.thickness_m * sin_na + R * cosb  # zeta where h_b = R
+        hi = case.thickness_m * math.sin(pg.beta_vertical_rad) + R * cosb  # zeta where h_b = R
     else:
         hi = 1.0
         while work(hi) < energy:
