@@ -7,6 +7,7 @@ inertias of eqs 71-74, 83-84), typed with plain numpy; tolerance 1e-9 relative.
 
 from __future__ import annotations
 
+import itertools
 import math
 
 import numpy as np
@@ -15,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from core.shoulder import popov_estimate, report_hull_case, simulate
-from core.shoulder.popov import normal_speed_m_s
+from core.shoulder.popov import crushing_work_j, normal_speed_m_s
 
 RHO_W, RHO_I = 1025.0, 900.0
 
@@ -162,10 +163,10 @@ def _time_to_max_by_ode(me, vn, force):
 def test_popov_solves_its_energy_equation_for_every_contact_law(opts, label):
     """For each contact law the estimate's zeta_m spends the energy, int_0^zeta_m F dzeta = E (quad
     of the law typed here: eq 91 / eq 93 areas, p = p_cr or C1 A^-C2, the thickness strip A(h_l) -
-    A(h_b), h_b = (zeta - h sin b_n)/cos b_n), to 1e-8 (1e-4 with the thickness strip: the estimate's
-    24-point Gauss rule does not split at the kink where the strip starts; observed 4.4e-5, an
-    Fmax effect of ~2e-5); Fmax = F(zeta_m) (1e-9); and the time to
-    the maximum of a direct 1D integration M_e zeta'' = -F(zeta) equals the estimate's to 1e-6
+    A(h_b), h_b = (zeta - h sin b_n)/cos b_n), to 1e-8 (observed <= 1e-12, the root's tolerance; the
+    strip's was 4.4e-5 before the estimate's Gauss rule was split at the strip start); Fmax = F(zeta_m)
+    (1e-9); the direct 1D integration M_e zeta'' = -F(zeta) stops at zeta_m (1e-7, observed <= 6e-12) and its time to
+    the maximum equals the estimate's to 1e-6
     where the law is a power law (angular edge without the strip), to 3 % otherwise (the estimate's
     local power law). The strip is checked for both edges (eq 91 and eq 93 areas subtracted)."""
     from scipy.integrate import quad
@@ -196,12 +197,12 @@ def test_popov_solves_its_energy_equation_for_every_contact_law(opts, label):
 
     brk = [c.thickness_m * math.sin(b)] if c.thickness_cap and pe.penetration_m > c.thickness_m * math.sin(b) else None
     w, _ = quad(force, 0.0, pe.penetration_m, epsabs=0, epsrel=1e-12, limit=200, points=brk)
-    assert abs(w / pe.energy_j - 1) < (1e-4 if c.thickness_cap else 1e-8), label
+    assert abs(w / pe.energy_j - 1) < 1e-8, label
     assert abs(pe.fmax_n / force(pe.penetration_m) - 1) < 1e-9, label
     assert abs(pe.area_m2 / area(pe.penetration_m) - 1) < 1e-9, label
     assert abs(pe.edge_indentation_m / (pe.penetration_m / cb) - 1) < 1e-12, label
     t_ode, z_ode = _time_to_max_by_ode(pe.effective_mass_kg, pe.normal_speed_m_s, force)
-    assert abs(z_ode / pe.penetration_m - 1) < (1e-4 if c.thickness_cap else 1e-7), label
+    assert abs(z_ode / pe.penetration_m - 1) < 1e-7, label
     tol = 1e-6 if c.edge == "angular" and not c.thickness_cap else 0.03
     assert abs(pe.time_of_max_s / t_ode - 1) < tol, (label, pe.time_of_max_s, t_ode)
 
@@ -213,7 +214,7 @@ def test_popov_circular_strip_crushed_through_reports_the_largest_force_on_the_w
     ~21 J) is below E = 1/2 M_e v_n^2 (~47 J): the floe is not stopped in 1D. The estimate then
     gives the largest force on [0, zeta_end]: not below any of 200 001 sampled forces of the typed
     law (1e-12), F and A at its penetration (1e-9), the peak inside (0, zeta_end), and the 1D time
-    to it, int dz / sqrt(v_n^2 - 2 W(z) / M_e) with W by quad of the typed law (1e-6)."""
+    to it, int dz / sqrt(v_n^2 - 2 W(z) / M_e) with W by quad of the typed law (1e-8, observed 3e-10)."""
     from scipy.integrate import quad
 
     from core.shoulder import validate_case
@@ -231,7 +232,7 @@ def test_popov_circular_strip_crushed_through_reports_the_largest_force_on_the_w
     assert abs(pe.fmax_n / (c.crushing_pressure_pa * area(pe.penetration_m)) - 1) < 1e-9
     assert abs(pe.area_m2 / area(pe.penetration_m) - 1) < 1e-9
     assert 0 < pe.penetration_m < z_end
-    assert abs(pe.time_of_max_s / _strip_time(c, area, pe.penetration_m, pe) - 1) < 1e-6
+    assert abs(pe.time_of_max_s / _strip_time(c, area, pe.penetration_m, pe) - 1) < 1e-8
 
 
 def _strip_area(c):
@@ -262,8 +263,8 @@ def test_popov_circular_strip_that_peaks_before_the_floe_stops_reports_the_peak(
     stopped at zeta_m (W(zeta_m) = E, brentq on quad of the typed eq 91 strip), but the strip force
     peaked before: its area A(h_l) - A(h_b) shrinks as eq 91's slope falls. Fmax is that peak, not
     F(zeta_m) (40 % lower at 9.5 m/s before this was fixed): not below any of 200 001 sampled forces
-    on [0, zeta_m] (1e-12) and above F(zeta_m) by > 5 %; the time is the 1D time to the peak (1e-4:
-    the estimate's 24-point Gauss rule for W does not split at the strip's kink h_b = 0, observed 4e-6)."""
+    on [0, zeta_m] (1e-12) and above F(zeta_m) by > 5 %; the time is the 1D time to the peak (1e-8,
+    observed 9e-10; 4e-6 before the estimate's Gauss rule for W was split at the strip's kink h_b = 0)."""
     from scipy.integrate import quad
     from scipy.optimize import brentq
 
@@ -281,7 +282,7 @@ def test_popov_circular_strip_that_peaks_before_the_floe_stops_reports_the_peak(
     assert pe.fmax_n > 1.05 * c.crushing_pressure_pa * area(z_m)
     assert 0 < pe.penetration_m < z_m
     assert abs(pe.fmax_n / (c.crushing_pressure_pa * area(pe.penetration_m)) - 1) < 1e-9
-    assert abs(pe.time_of_max_s / _strip_time(c, area, pe.penetration_m, pe) - 1) < 1e-4
+    assert abs(pe.time_of_max_s / _strip_time(c, area, pe.penetration_m, pe) - 1) < 1e-8
 
 
 def test_popov_circular_edge_past_the_floe_radius_spends_the_rest_at_the_clipped_area():
@@ -290,8 +291,8 @@ def test_popov_circular_edge_past_the_floe_radius_spends_the_rest_at_the_clipped
     int_0^{R cos b_n} p A dzeta = p (4/3) R^3 (pi/4 - 1/3) cos b_n / sin b_n, and the rest of
     E (hand effective mass) is spent at the constant force p A_R, so
     zeta_m = R cos b_n + (E - W_R) / (p A_R) and Fmax = p A_R; the time of max is the docstring's
-    local power law with k = zeta_m Fmax / E. zeta_m and the time to 1e-3: the estimate's 24-point
-    Gauss rule does not split at the kink h_l = R (observed 4.1e-4); Fmax to 1e-12."""
+    local power law with k = zeta_m Fmax / E. zeta_m, the time and Fmax to 1e-12 (observed 0: the
+    estimate's Gauss rule is split at the kink h_l = R; 4.1e-4 off for zeta_m before)."""
     L, a, b, h, R, v, p = 100, 40, 75, 3, 1, 10, 1e3
     inv_ship, inv_ice, vn_over_v = hand_effective_masses(L, a, b, h, R)
     vn = v * vn_over_v
@@ -304,6 +305,51 @@ def test_popov_circular_edge_past_the_floe_radius_spends_the_rest_at_the_clipped
     t = (zeta / vn) * math.sqrt(math.pi) * math.gamma(1 + 1 / k) / math.gamma(0.5 + 1 / k)
     pe = popov_estimate(report_hull_case(L, a, b, h, R, v, 1))
     assert pe.edge_indentation_m > 10 * R
-    assert abs(pe.penetration_m / zeta - 1) < 1e-3
+    assert abs(pe.penetration_m / zeta - 1) < 1e-12
     assert abs(pe.fmax_n / (p * a_r) - 1) < 1e-12
-    assert abs(pe.time_of_max_s / t - 1) < 1e-3
+    assert abs(pe.time_of_max_s / t - 1) < 1e-12
+
+
+_ANGULAR = {"edge": "angular", "edge_angle_rad": math.radians(120), "approach_angle_rad": math.radians(10)}
+
+
+@pytest.mark.parametrize("R", [2.0, 0.3])
+@pytest.mark.parametrize("strip", [False, True])
+@pytest.mark.parametrize("edge", ["circular", "angular"])
+@pytest.mark.parametrize("law", ["p_cr", "C1 A^-C2"])
+def test_popov_work_integral_equals_quad_across_every_kink_of_the_contact_law(law, edge, strip, R):
+    """W(zeta) = int_0^zeta F dzeta of the estimate (crushing_work_j) against quad of the law typed
+    here (eq 91 / eq 93 areas, F = p A or C1 A^(1-C2) with C1 1.2 MPa, C2 0.3, the strip A(h_l) - A(h_b)),
+    epsrel 1e-12 with points= at the law's kinks: eq 91 clips h_l at R (zeta = R cos b_n), the strip
+    starts at h_b = 0 (zeta = h sin b_n) and eq 91's strip vanishes at h_b = R (h sin b_n + R cos b_n).
+    A 3 m floe, b_n 10 deg, R 2 m (strip start before h_l = R) and 0.3 m (after): at the middle of
+    every piece between kinks and at 1.2 times the last kink, to 1e-12 (observed <= 5e-15; the former
+    unsplit 24-point rule was off by up to 2.8e-3 with eq 91's strip, 4.8e-4 past h_l = R and 7e-6
+    with eq 93's strip)."""
+    from scipy.integrate import quad
+
+    opts = {"thickness_cap": strip, **(_ANGULAR if edge == "angular" else {})}
+    if law != "p_cr":
+        opts.update(pressure_c1_pa=1.2e6, pressure_c2=0.3)
+    c = report_hull_case(100, 60, 10, 3, R, 5, 100, **opts)
+    b = c.normal_frame_angle_rad
+    sb, cb = math.sin(b), math.cos(b)
+    z_s = c.thickness_m * sb
+
+    def area(z):
+        if edge == "angular":
+            a = _eq93_area(z / cb, c.edge_angle_rad, c.approach_angle_rad, sb)
+            return a - _eq93_area((z - z_s) / cb, c.edge_angle_rad, c.approach_angle_rad, sb) if strip else a
+        a = _eq91_area(z / cb, R, sb)
+        return a - _eq91_area((z - z_s) / cb, R, sb) if strip else a
+
+    def force(z):
+        return c.pressure_c1_pa * area(z) ** 0.7 if law != "p_cr" else c.crushing_pressure_pa * area(z)
+
+    kinks = sorted(([] if edge == "angular" else [R * cb]) + ([z_s] if strip else [])
+                   + ([z_s + R * cb] if strip and edge == "circular" else []))
+    edges = [0.0, *kinks]
+    zetas = [0.5 * (z0 + z1) for z0, z1 in itertools.pairwise(edges)] + [1.2 * edges[-1] if kinks else 1.0]
+    for zeta in zetas:
+        ref, _ = quad(force, 0.0, zeta, epsabs=0.0, epsrel=1e-12, limit=200, points=[k for k in kinks if k < zeta] or None)
+        assert abs(crushing_work_j(c, zeta) / ref - 1) < 1e-12, (zeta, crushing_work_j(c, zeta) / ref - 1)
