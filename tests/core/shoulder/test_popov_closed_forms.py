@@ -353,3 +353,28 @@ def test_popov_work_integral_equals_quad_across_every_kink_of_the_contact_law(la
     for zeta in zetas:
         ref, _ = quad(force, 0.0, zeta, epsabs=0.0, epsrel=1e-12, limit=200, points=[k for k in kinks if k < zeta] or None)
         assert abs(crushing_work_j(c, zeta) / ref - 1) < 1e-12, (zeta, crushing_work_j(c, zeta) / ref - 1)
+
+
+def test_popov_angular_strip_goes_past_where_an_eq91_strip_would_end_and_spends_the_energy():
+    """Angular edge (eq 93) with the thickness strip: the strip's area k (h_l^2 - h_b^2) / sin b_n
+    grows linearly in zeta once h_b > 0, so its work is unbounded and the floe is always stopped
+    (eq 91's strip ends at h_b = R). The thin small floe of the strip tests (R 0.51 m, h 0.06 m,
+    p 1 kPa) at 15 m/s (inside the API bounds) is stopped beyond h sin b_n + R cos b_n, where an
+    eq 91 strip would be gone: int_0^zeta_m F = E (quad of the typed eq 93 strip, the strip start
+    as a break point, 1e-8) and Fmax = F(zeta_m) (1e-9)."""
+    from scipy.integrate import quad
+
+    c = report_hull_case(100, 40, 75, 0.06, 0.51, 15, 1, thickness_cap=True, **_ANGULAR)
+    pe = popov_estimate(c)
+    b = c.normal_frame_angle_rad
+    sb, cb = math.sin(b), math.cos(b)
+    z_s = c.thickness_m * sb
+
+    def force(z):
+        return c.crushing_pressure_pa * (_eq93_area(z / cb, c.edge_angle_rad, c.approach_angle_rad, sb)
+                                         - _eq93_area((z - z_s) / cb, c.edge_angle_rad, c.approach_angle_rad, sb))
+
+    assert pe.penetration_m > z_s + c.floe_radius_m * cb
+    w, _ = quad(force, 0.0, pe.penetration_m, epsabs=0.0, epsrel=1e-12, points=[z_s])
+    assert abs(w / pe.energy_j - 1) < 1e-8
+    assert abs(pe.fmax_n / force(pe.penetration_m) - 1) < 1e-9
