@@ -27,18 +27,19 @@ from .geometry import (
 
 __all__ = ["PopovResult", "crushing_work_j", "normal_speed_m_s", "popov_estimate"]
 
-# 24-point Gauss-Legendre rule on [0, 1], mapped per piece of the work integral by z = a + L u(s)
-# (see _contact_law). Row 0, the piece from zeta = 0 where F ~ zeta^q (q = 1.5 or 2, times 1 - C2
-# for C1 A^(1-C2)): u = s^4, so F dz ~ s^(4q+3) ds, smooth enough for any C2 (u = s^2 leaves
-# s^(4-3 C2): up to 7e-8 off for C2 near 1). Rows 1-3, the pieces from a kink of F: u = s^4 (35 -
-# 84 s + 70 s^2 - 20 s^3), u' = 140 s^3 (1-s)^3, which smooths both ends: the strip start (F ~ c0
-# - c (z - a)^1.5) and the end of the eq 91 strip under C1 A^(1-C2) (F ~ (b - z)^(1-C2)). The
-# circular edge with the strip has 3 kinks, so at most 4 pieces.
+# 24-point Gauss-Legendre rule on [0, 1], mapped per piece of the work integral (see _contact_law)
+# in w = zeta^(1/4) by w = w_a + (w_b - w_a) u(s): F ~ zeta^q at zeta = 0 (q = 1.5 or 2, times 1 - C2
+# for C1 A^(1-C2)) gives F dzeta ~ w^(4q+3) dw, and eq 91's h_l^1.5 is smooth in w also on the
+# pieces after a kink, whose start is near zeta = 0 when the floe is thin (h sin b_n << R cos b_n).
+# Row 0, the piece from zeta = 0: u = s. Rows 1-3, the pieces from a kink: u = s^4 (35 - 84 s +
+# 70 s^2 - 20 s^3), u' = 140 s^3 (1-s)^3, which smooths both ends: the strip start (F ~ c0 - c (z -
+# a)^1.5) and the end of eq 91's strip under C1 A^(1-C2) (F ~ (b - z)^(1-C2)). The circular edge
+# with the strip has 3 kinks, so at most 4 pieces.
 _GL_X, _GL_W = np.polynomial.legendre.leggauss(24)
 _GL_S = 0.5 * (_GL_X + 1.0)
 _GL_W01 = 0.5 * _GL_W
-_U = np.vstack([_GL_S**4] + 3 * [_GL_S**4 * (35.0 - 84.0 * _GL_S + 70.0 * _GL_S**2 - 20.0 * _GL_S**3)])
-_DU = np.vstack([_GL_W01 * 4.0 * _GL_S**3] + 3 * [_GL_W01 * 140.0 * (_GL_S * (1.0 - _GL_S)) ** 3])
+_U = np.vstack([_GL_S] + 3 * [_GL_S**4 * (35.0 - 84.0 * _GL_S + 70.0 * _GL_S**2 - 20.0 * _GL_S**3)])
+_DU = np.vstack([_GL_W01] + 3 * [_GL_W01 * 140.0 * (_GL_S * (1.0 - _GL_S)) ** 3])
 
 @dataclass(frozen=True)
 class PopovResult:
@@ -102,12 +103,14 @@ def _contact_law(case, pg):
         return case.crushing_pressure_pa * a, a
 
     def work(zeta):
-        # pieces [0, k1], [k1, k2], ..., [k_last, zeta] at the kinks inside (0, zeta)
-        edges = np.array([0.0, *[k for k in kinks if k < zeta], zeta])[:, None]
-        n = edges.size - 1
-        length = edges[1:] - edges[:-1]
-        f, _ = force(edges[:-1] + length * _U[:n])
-        return float((length * _DU[:n] * f).sum())
+        # pieces [0, k1], [k1, k2], ..., [k_last, zeta] at the kinks inside (0, zeta), zeta = w^4
+        w_edges = np.sqrt(np.sqrt(np.array([0.0, *[k for k in kinks if k < zeta], zeta])))[:, None]
+        n = w_edges.size - 1
+        dw = w_edges[1:] - w_edges[:-1]
+        w = w_edges[:-1] + dw * _U[:n]
+        w2 = w * w
+        f, _ = force(w2 * w2)
+        return float((dw * _DU[:n] * 4.0 * w2 * w * f).sum())
 
     return force, work
 

@@ -291,7 +291,7 @@ def test_popov_circular_edge_past_the_floe_radius_spends_the_rest_at_the_clipped
     int_0^{R cos b_n} p A dzeta = p (4/3) R^3 (pi/4 - 1/3) cos b_n / sin b_n, and the rest of
     E (hand effective mass) is spent at the constant force p A_R, so
     zeta_m = R cos b_n + (E - W_R) / (p A_R) and Fmax = p A_R; the time of max is the docstring's
-    local power law with k = zeta_m Fmax / E. zeta_m, the time and Fmax to 1e-12 (observed 0: the
+    local power law with k = zeta_m Fmax / E. zeta_m, the time and Fmax to 1e-12 (observed 3e-16: the
     estimate's Gauss rule is split at the kink h_l = R; 4.1e-4 off for zeta_m before)."""
     L, a, b, h, R, v, p = 100, 40, 75, 3, 1, 10, 1e3
     inv_ship, inv_ice, vn_over_v = hand_effective_masses(L, a, b, h, R)
