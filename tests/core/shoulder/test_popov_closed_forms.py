@@ -313,25 +313,28 @@ def test_popov_circular_edge_past_the_floe_radius_spends_the_rest_at_the_clipped
 _ANGULAR = {"edge": "angular", "edge_angle_rad": math.radians(120), "approach_angle_rad": math.radians(10)}
 
 
-@pytest.mark.parametrize("R", [2.0, 0.3])
+@pytest.mark.parametrize("h, R", [(3.0, 2.0), (3.0, 0.3), (0.3, 500.0)])
 @pytest.mark.parametrize("strip", [False, True])
 @pytest.mark.parametrize("edge", ["circular", "angular"])
 @pytest.mark.parametrize("law", ["p_cr", "C1 A^-C2"])
-def test_popov_work_integral_equals_quad_across_every_kink_of_the_contact_law(law, edge, strip, R):
+def test_popov_work_integral_equals_quad_across_every_kink_of_the_contact_law(law, edge, strip, h, R):
     """W(zeta) = int_0^zeta F dzeta of the estimate (crushing_work_j) against quad of the law typed
     here (eq 91 / eq 93 areas, F = p A or C1 A^(1-C2) with C1 1.2 MPa, C2 0.3, the strip A(h_l) - A(h_b)),
     epsrel 1e-12 with points= at the law's kinks: eq 91 clips h_l at R (zeta = R cos b_n), the strip
     starts at h_b = 0 (zeta = h sin b_n) and eq 91's strip vanishes at h_b = R (h sin b_n + R cos b_n).
-    A 3 m floe, b_n 10 deg, R 2 m (strip start before h_l = R) and 0.3 m (after): at the middle of
-    every piece between kinks and at 1.2 times the last kink, to 1e-12 (observed <= 5e-15; the former
-    unsplit 24-point rule was off by up to 2.8e-3 with eq 91's strip, 4.8e-4 past h_l = R and 7e-6
-    with eq 93's strip)."""
+    b_n 10 deg; a 3 m floe of R 2 m (strip start before h_l = R) and 0.3 m (after), and a thin large
+    one (0.3 m, R 500 m: the strip's piece [h sin b_n, R cos b_n] starts near eq 91's h_l^1.5 at
+    zeta = 0, which the rule's w = zeta^(1/4) makes smooth): at the middle of every piece between
+    kinks and at 1.2 times the last kink, to 1e-12 (observed <= 6e-13), 1e-11 for eq 91's strip under
+    C1 A^-C2 on the thin large floe (observed 3.1e-12: its long piece from h sin b_n to R cos b_n is
+    the hardest for 24 points). The former unsplit 24-point rule was off by up to 2.8e-3 with eq 91's
+    strip, 4.8e-4 past h_l = R and 7e-6 with eq 93's strip."""
     from scipy.integrate import quad
 
     opts = {"thickness_cap": strip, **(_ANGULAR if edge == "angular" else {})}
     if law != "p_cr":
         opts.update(pressure_c1_pa=1.2e6, pressure_c2=0.3)
-    c = report_hull_case(100, 60, 10, 3, R, 5, 100, **opts)
+    c = report_hull_case(100, 60, 10, h, R, 5, 100, **opts)
     b = c.normal_frame_angle_rad
     sb, cb = math.sin(b), math.cos(b)
     z_s = c.thickness_m * sb
@@ -352,7 +355,8 @@ def test_popov_work_integral_equals_quad_across_every_kink_of_the_contact_law(la
     zetas = [0.5 * (z0 + z1) for z0, z1 in itertools.pairwise(edges)] + [1.2 * edges[-1] if kinks else 1.0]
     for zeta in zetas:
         ref, _ = quad(force, 0.0, zeta, epsabs=0.0, epsrel=1e-12, limit=200, points=[k for k in kinks if k < zeta] or None)
-        assert abs(crushing_work_j(c, zeta) / ref - 1) < 1e-12, (zeta, crushing_work_j(c, zeta) / ref - 1)
+        tol = 1e-11 if strip and edge == "circular" and law != "p_cr" and R > 100 else 1e-12
+        assert abs(crushing_work_j(c, zeta) / ref - 1) < tol, (zeta, crushing_work_j(c, zeta) / ref - 1)
 
 
 def test_popov_angular_strip_goes_past_where_an_eq91_strip_would_end_and_spends_the_energy():
