@@ -5,7 +5,7 @@ background: the collision is reduced to one dimension along the plate normal n a
 contact point C0, with the effective masses of ship and floe there; the normal kinetic energy
 1/2 M_e v_n^2 is absorbed by crushing, F = p A(zeta) with A from eqs 91-93 (the same contact
 law and the same masses as the 3D model, so it equals the 3D model's first impact peak when that
-impact is short). Runs in tens of microseconds: the instant answer while a 3D job runs.
+impact is short). Runs in about 0.1-0.3 ms (a few ms with the thickness strip): the instant answer while a 3D job runs.
 """
 
 from __future__ import annotations
