@@ -14,7 +14,11 @@ from collections.abc import Callable
 
 import numpy as np
 
-from core.headon.analytical import PEAK_POINTS_PER_PERIOD, CrushingLaw, with_mode_mass_shape
+from core.headon.analytical import (
+    PEAK_POINTS_PER_PERIOD,
+    CrushingLaw,
+    with_mode_mass_shape,
+)
 from core.headon.energy import c2_correction_factor, normal_kinetic_energy_j
 from core.headon.modal import ModalSolution, find_peak, solve_modal
 from core.headon.one_line import one_line_fmax_n
@@ -45,11 +49,6 @@ def _batch_len(obj) -> int:
         elif np.ndim(v) >= 1:
             n = max(n, np.shape(v)[0])
     return n
-
-
-def batch_len(params: HeadOnParams, crushing: CrushingLaw | None = None) -> int:
-    """Number of cases of a sweep: the longest array field of ``params`` and ``crushing``."""
-    return max(_batch_len(params), 1 if crushing is None else _batch_len(crushing))
 
 
 def take_cases(obj, sl: slice, n: int):
@@ -84,17 +83,17 @@ def headon_sweep(params: HeadOnParams, *, crushing: CrushingLaw | None = None, m
     n_sys = _batch_len(params)
     modal_chunk, chunk = max(1, int(modal_chunk)), max(1, int(chunk))
 
-    def poll(done: int, total: int) -> None:
+    def poll(step: str) -> None:
         if should_cancel is not None and should_cancel():
-            raise SweepCancelled(f"sweep cancelled after {done} of {total} cases")
+            raise SweepCancelled(f"sweep of {n_sys} cases cancelled: {step} done")
 
     def report(fraction: float) -> None:
         if progress is not None:
-            progress(min(1.0, fraction))
+            progress(fraction)
 
     parts = []
     for s in range(0, n_sys, modal_chunk):
-        poll(s, n_sys)
+        poll(f"roots of {s} cases")
         p = params if n_sys <= modal_chunk else take_cases(params, slice(s, min(n_sys, s + modal_chunk)), n_sys)
         parts.append(_modal_chunk(p, mass_distribution, table))
         report(MODAL_SHARE * min(n_sys, s + modal_chunk) / n_sys)
@@ -104,7 +103,7 @@ def headon_sweep(params: HeadOnParams, *, crushing: CrushingLaw | None = None, m
     grid_len = m["omega_j"].max(axis=1) / m["omega_j"].min(axis=1)  # as find_peak: horizon / dt up to a constant
     order = np.argsort(grid_len, kind="stable") if n_sys > chunk else np.arange(n_sys)
     for s in range(0, n_sys, chunk):
-        poll(s, n_sys)
+        poll(f"roots of all cases, peak search of {s}")
         sl = order[s:s + chunk]
         fmax[sl], t_max[sl], t_end[sl] = _peak_chunk(m["omega_j"][sl], m["b_j"][sl])
         report(MODAL_SHARE + (1.0 - MODAL_SHARE) * min(n_sys, s + chunk) / n_sys)
