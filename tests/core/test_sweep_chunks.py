@@ -9,6 +9,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+import core.studies.sweep as core_sweep
 from core.headon.analytical import fmax_batch
 from core.headon.girder import station_grid
 from core.studies.sweep import MODAL_SHARE, SweepCancelled, headon_sweep
@@ -82,3 +83,38 @@ def test_a_cancelled_sweep_says_how_far_it_got(asks, message):
     with pytest.raises(SweepCancelled) as exc:
         headon_sweep(params, modal_chunk=3, should_cancel=hook)
     assert str(exc.value) == message
+
+
+def test_a_sweep_of_as_many_cases_as_grid_stations_keeps_the_shared_grid_and_shape_whole():
+    """201 speeds with a shared (G,) mass shape on the 201-station grid: the grid and the shape have the batch's
+    length but are not per-case arrays, so a roots chunk of 50 must not slice them; Fmax, its time and the
+    contact end equal one fmax_batch call (1e-14)."""
+    n = X.size
+    params = arctic(speed_m_s=np.linspace(1.0, 7.0, n), bending_modes=2, mode_mass_shape=_shape_1d(), mode_grid=X)
+    _, _, peak = fmax_batch(params)
+    got = headon_sweep(params, modal_chunk=50)
+    np.testing.assert_allclose(got["fmax_n"], peak.fmax_n, rtol=1e-14, atol=0)
+    np.testing.assert_allclose(got["time_of_max_s"], peak.time_of_max_s, rtol=1e-14, atol=0)
+    np.testing.assert_allclose(got["contact_end_s"], peak.contact_end_s, rtol=1e-14, atol=0)
+
+
+def test_peak_chunks_partition_the_batch_in_order_of_grid_length(monkeypatch):
+    """The docstring's grouping: 23 cases (shuffled speeds and stiffnesses, two bending modes) in peak chunks of 5 are
+    searched in ascending order of omega_max / omega_min (the grid length a case needs; ties in input order), every
+    case once, and each answer equals one fmax_batch call (1e-14)."""
+    rng = np.random.default_rng(4)
+    params = arctic(speed_m_s=rng.uniform(1.0, 7.0, 23), keq_n_m=rng.uniform(2e6, 5e7, 23), bending_modes=2)
+    inner, seen = core_sweep._peak_chunk, []
+
+    def spy(omega_j, b_j):
+        seen.append(omega_j.copy())
+        return inner(omega_j, b_j)
+
+    monkeypatch.setattr(core_sweep, "_peak_chunk", spy)
+    got = headon_sweep(params, chunk=5)
+    _, modal, peak = fmax_batch(params)
+    ratio = modal.omega_j.max(axis=1) / modal.omega_j.min(axis=1)
+    assert [c.shape[0] for c in seen] == [5, 5, 5, 5, 3]
+    searched = np.concatenate([c.max(axis=1) / c.min(axis=1) for c in seen])
+    np.testing.assert_array_equal(searched, ratio[np.argsort(ratio, kind="stable")])
+    np.testing.assert_allclose(got["fmax_n"], peak.fmax_n, rtol=1e-14, atol=0)
