@@ -156,3 +156,23 @@ def test_numerical_batch_stops_at_its_hook_after_the_first_poll():
     with pytest.raises(RamCancelled):
         simulate_ram_batch(params, LAW, should_cancel=lambda: asked.append(1) or len(asked) >= 2)
     assert len(asked) == 2
+
+
+@pytest.mark.parametrize(("ask", "message"), [
+    (1, "sweep of 2001 cases cancelled: roots of 0 cases done"),  # the sweep over the diameter grid
+    (3, "sweep of 1 cases cancelled: roots of 0 cases done"),  # the infinite-ice sweep after it (2 asks before)
+])
+def test_floe_size_study_passes_its_hook_to_both_sweeps(ask, message):
+    """The study runs two sweeps, over its 2001 diameters (one roots and one peak chunk: asks 1 and 2) and for
+    infinite ice (ask 3): a hook that fires at the k-th ask stops the sweep it was asked by."""
+    params = replace(arctic(), floe=FloeParams(diameter_m=100.0, thickness_m=2.0))
+    dist = FloeSizeDistribution(kind="power_law", d_min_m=5.0, exponent=1.5)
+    asked = []
+
+    def hook():
+        asked.append(1)
+        return len(asked) == ask
+
+    with pytest.raises(SweepCancelled) as exc:
+        floe_size_design_force(params, dist, impacts=1000, exceedance_probability=0.01, should_cancel=hook)
+    assert str(exc.value) == message
