@@ -90,22 +90,49 @@ def _internal(part: Any, models: frozenset[str] = frozenset()) -> bool:
         or part in ("float", "int", "str", "bool", "list", "dict", "none", "function-after", "function-before"))
 
 
-def clean_loc(loc, kinds: frozenset[str] = frozenset(), tagged: bool = False) -> list:
-    """The user's path: without pydantic's union-branch names and the job-kind tag after ``body``."""
+_NO_DATA = object()
+
+
+def clean_loc(loc, kinds: frozenset[str] = frozenset(), tagged: bool = False, body: Any = _NO_DATA) -> list:
+    """The user's path: without pydantic's union-branch names and the job-kind tag after ``body``.
+
+    With the submitted ``body``, a ``body`` loc is followed through it: a part that is a key (or an
+    index) of the user's JSON at that point is theirs and stays, whatever it looks like ("A", "2(",
+    "list[int]"); only a part that is not in the data is judged by its form (a missing field's name
+    stays, a union branch's name goes)."""
     models = _model_names()
-    out = [p for p in loc if not _internal(p, models)]
+    node = body if loc[:1] in (["body"], ("body",)) else _NO_DATA
+    out = []
+    for i, p in enumerate(loc):
+        if tagged and i == 1 and p in kinds:
+            out.append(p)  # the job union's tag (removed below): the data goes on at the same node
+            continue
+        if i and node is not _NO_DATA:
+            if isinstance(node, dict) and isinstance(p, str) and p in node:
+                out.append(p)
+                node = node[p]
+                continue
+            if isinstance(node, list) and isinstance(p, int) and 0 <= p < len(node):
+                out.append(p)
+                node = node[p]
+                continue
+        if not _internal(p, models):
+            out.append(p)
+            if i:
+                node = _NO_DATA  # beyond the user's data (a missing field): judge the rest by form
     if tagged and len(out) >= 2 and out[0] == "body" and out[1] in kinds:
         out.pop(1)
     return out
 
 
-def clean_errors(errors, path: str = "", kinds=frozenset()) -> list[dict]:
-    """``kinds``: the job-kind tags of the discriminated job union (removed from POST /api/v1/jobs locs)."""
+def clean_errors(errors, path: str = "", kinds=frozenset(), body: Any = _NO_DATA) -> list[dict]:
+    """``kinds``: the job-kind tags of the discriminated job union (removed from POST /api/v1/jobs locs);
+    ``body``: the submitted JSON, when it parsed (see clean_loc)."""
     tagged = path.rstrip("/") == "/api/v1/jobs"
     kinds = frozenset(kinds() if callable(kinds) else kinds) if tagged else frozenset()
     out, seen = [], set()
     for e in errors:
-        loc = clean_loc(e.get("loc", ()), kinds, tagged)
+        loc = clean_loc(e.get("loc", ()), kinds, tagged, body)
         typ = e.get("type", "value_error")
         if typ in ("union_tag_invalid", "union_tag_not_found") and loc[-1:] != ["kind"]:
             loc.append("kind")
@@ -129,7 +156,8 @@ def make_validation_handler(kinds=frozenset()):
     a 500). ``kinds`` (a callable -> names) are the job-kind tags to drop from job-submission locs."""
 
     async def validation_handler(request: Request, exc) -> JSONResponse:
-        return JSONResponse(status_code=422, content={"detail": clean_errors(exc.errors(), request.url.path, kinds)})
+        body = exc.body if isinstance(getattr(exc, "body", None), (dict, list)) else _NO_DATA
+        return JSONResponse(status_code=422, content={"detail": clean_errors(exc.errors(), request.url.path, kinds, body)})
 
     return validation_handler
 

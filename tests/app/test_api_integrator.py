@@ -115,11 +115,12 @@ def test_list_bounds_are_422_at_the_query_parameter(client, query, loc):
 
 
 def test_error_locations_keep_the_users_own_dict_keys(client):
-    """A ranges key that looks like a model name ("A", "Ship") stays in the loc (found by the fuzzer:
-    uppercase words were dropped as if pydantic had added them for a union branch)."""
+    """A ranges key that looks like a model name ("A", "Ship") or a pydantic branch name ("2(", "list[int]",
+    "float") stays in the loc (both found by the fuzzer: such keys were dropped as if pydantic had added them
+    for a union branch; the loc is now followed through the submitted JSON)."""
     from app.schemas.synthesis import RULE_SYNTHESIS_EXAMPLE
 
-    for key in ("A", "Ship", "speed_kn"):
+    for key in ("A", "Ship", "speed_kn", "2(", "list[int]", "float", "function-after"):
         text = json.dumps({**RULE_SYNTHESIS_EXAMPLE, "ranges": {key: {"min": 1, "max": 1e308}}}).replace("1e+308", "NaN")
         r = client.post("/api/v1/rules/synthesis", content=text, headers={"content-type": "application/json"})
         assert r.status_code == 422, r.text
