@@ -41,6 +41,7 @@ _GL_W01 = 0.5 * _GL_W
 _U = np.vstack([_GL_S] + 3 * [_GL_S**4 * (35.0 - 84.0 * _GL_S + 70.0 * _GL_S**2 - 20.0 * _GL_S**3)])
 _DU = np.vstack([_GL_W01] + 3 * [_GL_W01 * 140.0 * (_GL_S * (1.0 - _GL_S)) ** 3])
 
+
 @dataclass(frozen=True)
 class PopovResult:
     """1D energy estimate. SI units."""
@@ -64,9 +65,10 @@ def normal_speed_m_s(case) -> float:
 
 
 def _contact_law(case, pg):
-    """(force, work) of the 1D estimate: force(zeta) = (F, A) on arrays, F = p A or C1 A^(1-C2),
+    """(force, work, zeta_end) of the 1D estimate: force(zeta) = (F, A) on arrays, F = p A or C1 A^(1-C2),
     A from eq 91 or eq 93 at h_l = zeta / cos(beta_n), less the strip below the floe bottom
-    (h_b = (zeta - h sin(beta_n)) / cos(beta_n)) with thickness_cap; work(zeta) = int_0^zeta F dz [J].
+    (h_b = (zeta - h sin(beta_n)) / cos(beta_n)) with thickness_cap; work(zeta) = int_0^zeta F dz [J];
+    zeta_end [m]: where F = 0 for good (the circular edge's strip is gone at h_b = R), else None.
 
     F has kinks where an area formula changes piece: eq 91 clips h_l at R (zeta = R cos b_n), the
     strip starts at h_b = 0 (zeta = h sin b_n) and, for eq 91, vanishes at h_b = R (h sin b_n + R cos b_n).
@@ -81,9 +83,11 @@ def _contact_law(case, pg):
     angular = case.edge == "angular"
     k_ang = angular_edge_factor(case.edge_angle_rad, case.approach_angle_rad)
     kinks = [] if angular else [R * cosb]
+    zeta_end = None
     if case.thickness_cap:
         z_s = case.thickness_m * sin_na
         kinks += [z_s] if angular else [z_s, z_s + R * cosb]
+        zeta_end = None if angular else z_s + R * cosb
     kinks.sort()
 
     def force(zeta):
@@ -112,7 +116,7 @@ def _contact_law(case, pg):
         f, _ = force(w2 * w2)
         return float((dw * _DU[:n] * 4.0 * w2 * w * f).sum())
 
-    return force, work
+    return force, work, zeta_end
 
 
 def crushing_work_j(case, zeta_m: float) -> float:
@@ -165,16 +169,14 @@ def popov_estimate(case) -> PopovResult:
     me = 1.0 / (inv_ship + inv_ice)
     vn = case.speed_m_s * n[0]
     energy = 0.5 * me * vn * vn
-    force, work = _contact_law(case, pg)
+    force, work, zeta_end = _contact_law(case, pg)
     cosb = math.cos(pg.beta_vertical_rad)
-    R = case.floe_radius_m
-    angular = case.edge == "angular"
 
     # zeta_m: the root of W(zeta) = E, bracketed in (0, hi]. W(0) = 0 < E (E > 0 and F > 0 for
     # zeta > 0 on a validated case). F never vanishes but for the circular edge with the
     # thickness strip: once h_b reaches R the strip is gone (F = 0), so W is bounded there.
-    if case.thickness_cap and not angular:
-        hi = case.thickness_m * math.sin(pg.beta_vertical_rad) + R * cosb  # zeta where h_b = R
+    if zeta_end is not None:
+        hi = zeta_end  # zeta where h_b = R
     else:
         hi = 1.0
         while work(hi) < energy:
@@ -203,7 +205,7 @@ def popov_estimate(case) -> PopovResult:
         f, a = force(z)
         k = z * f / energy  # k = q + 1 of the local power law F ~ zeta^q (W(zeta_m) = E)
         t_max = float(z / vn) * math.sqrt(math.pi) * math.gamma(1.0 + 1.0 / k) / math.gamma(0.5 + 1.0 / k)
-        if case.thickness_cap and not angular:
+        if zeta_end is not None:
             zp, fp, ap = largest_force(z)
             if fp > f:  # the strip force peaked before the floe stopped: that peak is Fmax
                 z, f, a, t_max = zp, fp, ap, time_to(zp)
